@@ -36,6 +36,8 @@ _FOREIGN_MAGIC = ((b"PK\x03\x04", "a zip archive (.npz, .xlsx, ...)"), (b"\x1f\x
                   (b"fLaC", "FLAC audio"), (b"OggS", "Ogg audio"))
 _MAT_NUMERIC = frozenset({"double", "single", "int8", "uint8", "int16", "uint16", "int32", "uint32", "int64",
                           "uint64"})
+_MAT_SIGNAL_WORDS = ("vib", "acc")
+"""Words in a MATLAB variable's name that mark it as the accelerometer signal among several."""
 _MAT_FS_NAMES = frozenset({"fs", "fs_hz", "sr", "fsamp", "fsample", "sample_rate", "samplerate",
                            "sampling_rate", "samplingrate", "sampling_frequency"})
 
@@ -283,7 +285,11 @@ def _read_wav(path: Path, column: str | int | None, max_samples: int) -> FileSig
 
 
 def _read_mat(path: Path, column: str | int | None, max_samples: int) -> FileSignal:
-    """A MATLAB .mat file: the ``*_DE_time`` variable, the only numeric one, or the one named."""
+    """A MATLAB .mat file: the ``*_DE_time`` variable, the only numeric one, or the one named.
+
+    Numeric fields of structs and cells count as variables, named by their path
+    (``bearing.gs``; ``Y(vibration_1).Data`` for an element of a struct array with a ``Name``).
+    """
     try:
         entries = scipy.io.whosmat(path)
         load = _loadmat_variable
@@ -292,6 +298,7 @@ def _read_mat(path: Path, column: str | int | None, max_samples: int) -> FileSig
     except Exception as exc:
         raise InputError(f"cannot read {path} as a MATLAB file ({exc}); re-save it with save(file, '-v7') "
                          "or export the signal to CSV") from None
+    entries, load = _with_container_fields(path, entries, load)
     candidates = {name: shape for name, shape, cls in entries if cls in _MAT_NUMERIC and math.prod(shape) > 1}
     name, channel, notes = _choose_variable(path, candidates, column, entries)
     shape = candidates[name]
@@ -315,22 +322,66 @@ def _loadmat_variable(path: Path, name: str) -> np.ndarray:
                          "MATLAB") from None
 
 
+def _with_container_fields(path: Path, entries, load):
+    """``entries`` with each struct or cell variable replaced by its numeric fields, and their loader."""
+    fields: dict[str, np.ndarray] = {}
+    for name, _, cls in entries:
+        if cls in ("struct", "cell"):
+            try:
+                value = scipy.io.loadmat(path, variable_names=[name], simplify_cells=True)[name]
+            except Exception as exc:
+                raise InputError(f"cannot read the {cls} {name} of {path} ({exc}); re-save the file with "
+                                 "MATLAB or export the signal to CSV") from None
+            fields.update(_numeric_fields(name, value))
+    if not fields:
+        return entries, load
+    kept = [entry for entry in entries if entry[2] not in ("struct", "cell")]
+
+    def load_field(path: Path, name: str) -> np.ndarray:
+        return fields[name] if name in fields else load(path, name)
+
+    return kept + [(name, array.shape, "double") for name, array in fields.items()], load_field
+
+
+def _numeric_fields(label: str, value):
+    """(path, array) for every real numeric leaf of a simplified MATLAB struct/cell value."""
+    if isinstance(value, dict):
+        for key, item in value.items():
+            yield from _numeric_fields(f"{label}.{key}", item)
+    elif isinstance(value, (list, tuple)) or (isinstance(value, np.ndarray) and value.dtype == object):
+        items = list(value) if isinstance(value, (list, tuple)) else list(value.ravel())
+        names = [item.get("Name", item.get("name")) if isinstance(item, dict) else None for item in items]
+        if not all(isinstance(tag, str) and tag for tag in names) or len(set(names)) < len(names):
+            names = [str(i) for i in range(1, len(items) + 1)]   # MATLAB's 1-based index
+        for tag, item in zip(names, items, strict=True):
+            yield from _numeric_fields(f"{label}({tag})", item)
+    elif isinstance(value, (np.ndarray, numbers.Real)) and not isinstance(value, bool):
+        array = np.asarray(value)
+        if array.dtype.kind in "iuf" and array.size:
+            yield label, array
+
+
 def _hdf5_mat(path: Path):
-    """Variables of a MATLAB v7.3 (HDF5) file, read with h5py when it is installed."""
+    """Variables of a MATLAB v7.3 (HDF5) file (struct fields as ``a.b``), read with h5py when installed."""
     try:
         import h5py
     except ImportError:
         raise InputError(f"{path} is a MATLAB v7.3 (HDF5) file; re-save it in MATLAB with save(file, '-v7'), "
-                         "export the signal to CSV, or install h5py") from None
+                         "export the signal to CSV, or pip install h5py") from None
 
     def load(path: Path, name: str) -> np.ndarray:
         with h5py.File(path, "r") as f:
-            return np.asarray(f[name])
+            return np.asarray(f[name.replace(".", "/")])
+
+    entries = []
+
+    def visit(name: str, item) -> None:
+        if isinstance(item, h5py.Dataset) and not name.startswith("#"):
+            entries.append((name.replace("/", "."), item.shape, _h5_class(item)))
 
     try:
         with h5py.File(path, "r") as f:
-            entries = [(name, item.shape, _h5_class(item)) for name, item in f.items()
-                       if isinstance(item, h5py.Dataset)]
+            f.visititems(visit)
     except Exception as exc:
         raise InputError(f"cannot read {path} as a MATLAB v7.3 file ({exc}); re-save it with save(file, "
                          "'-v7')") from None
@@ -362,17 +413,19 @@ def _choose_variable(path: Path, candidates: dict[str, tuple], column: str | int
         raise InputError(f"{path} has no variable {column!r}; give --column as one of: {listing}")
     if len(candidates) == 1:
         return next(iter(candidates)), column, []
-    drive_end = [name for name in candidates if name.lower().endswith("_de_time")]
-    if len(drive_end) == 1:
-        return drive_end[0], None, [f"read {drive_end[0]} (drive end) of {', '.join(candidates)}; choose "
-                                    "another with --column"]
+    for why, chosen in (("drive end", [name for name in candidates if name.lower().endswith("_de_time")]),
+                        ("named as vibration", [name for name in candidates
+                                                if any(word in name.lower() for word in _MAT_SIGNAL_WORDS)])):
+        if len(chosen) == 1:
+            return chosen[0], None, [f"read {chosen[0]} ({why}) of {', '.join(candidates)}; choose another "
+                                     "with --column"]
     raise InputError(f"{path} holds several signals ({listing}); choose one with --column NAME")
 
 
 def _mat_fs(path: Path, entries, load, notes: list[str]) -> float | None:
     """The sampling rate stored in a scalar variable such as ``fs`` or ``Fs``, if there is one."""
-    names = [name for name, shape, cls in entries
-             if name.lower() in _MAT_FS_NAMES and cls in _MAT_NUMERIC and math.prod(shape) == 1]
+    names = [name for name, shape, cls in entries if name.rpartition(".")[2].lower() in _MAT_FS_NAMES
+             and cls in _MAT_NUMERIC and math.prod(shape) == 1]
     if len(names) != 1:
         return None
     fs_hz = float(np.asarray(load(path, names[0]), dtype=np.float64).ravel()[0])

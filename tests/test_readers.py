@@ -429,6 +429,34 @@ def test_mat_single_vector_matrix_channels_and_fs_variable(tmp_path):
     np.testing.assert_array_equal(read_recording(tmp_path / "v4.mat").signal, x)
 
 
+def test_mat_struct_fields_are_variables_and_carry_the_rate(tmp_path):
+    """A struct (MFPT layout: bearing.gs with bearing.sr) and a struct array whose elements have a
+    Name (Paderborn layout: Y(k).Name, Y(k).Data) are read by field path."""
+    gs, force, vib = RNG.standard_normal(900), RNG.standard_normal(300), RNG.standard_normal(1200)
+    scipy.io.savemat(tmp_path / "mfpt.mat", {"bearing": {"gs": gs[:, None], "sr": 97656.0, "rate": 25.0,
+                                                         "load": 270.0}})
+    rec = read_recording(tmp_path / "mfpt.mat")
+    np.testing.assert_array_equal(rec.signal, gs)
+    assert rec.column == "bearing.gs" and rec.fs_hz == 97656
+    channels = np.zeros((1, 2), dtype=[("Name", "O"), ("Data", "O"), ("Unit", "O")])
+    channels[0, 0] = ("force", force[None, :], "N")
+    channels[0, 1] = ("vibration_1", vib[None, :], "m/s^2")
+    scipy.io.savemat(tmp_path / "pu.mat", {"K001_1": {"Y": channels, "Info": "run"}})
+    rec = read_recording(tmp_path / "pu.mat", fs_hz=64000)
+    np.testing.assert_array_equal(rec.signal, vib)
+    assert rec.column == "K001_1.Y(vibration_1).Data" and any("named as vibration" in n for n in rec.notes)
+    other = read_recording(tmp_path / "pu.mat", column="K001_1.Y(force).Data")
+    np.testing.assert_array_equal(other.signal, force)
+    cells = np.empty((1, 2), dtype=object)
+    cells[0, 0], cells[0, 1] = gs, force
+    scipy.io.savemat(tmp_path / "cell.mat", {"runs": cells})
+    message = refused(tmp_path / "cell.mat", "several signals")
+    assert "runs(1) (900,)" in message and "runs(2) (300,)" in message
+    np.testing.assert_array_equal(read_recording(tmp_path / "cell.mat", column="runs(2)").signal, force)
+    scipy.io.savemat(tmp_path / "meta.mat", {"meta": {"operator": "x", "rpm": 1797.0}})
+    refused(tmp_path / "meta.mat", "no numeric signal")
+
+
 def test_mat_refusals(tmp_path):
     scipy.io.savemat(tmp_path / "none.mat", {"name": "x", "rpm": 1797.0})
     refused(tmp_path / "none.mat", "no numeric signal")
@@ -518,3 +546,9 @@ def test_mat_v73_read_with_h5py_when_installed(tmp_path):
     rec = read_recording(path)
     np.testing.assert_array_equal(rec.signal, x)
     assert rec.column == "X100_DE_time"
+    with h5py.File(path, "r+") as f:                   # a struct is a group: fields read by path
+        del f["X100_DE_time"], f["X100_FE_time"]
+        f["bearing/gs"], f["bearing/sr"] = x[None, :], np.array([[48828.0]])
+    rec = read_recording(path)
+    np.testing.assert_array_equal(rec.signal, x)
+    assert rec.column == "bearing.gs" and rec.fs_hz == 48828
