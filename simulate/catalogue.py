@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 from ..errors import InputError
 from .geometry import BearingGeometry
@@ -31,7 +32,34 @@ CATALOGUE: dict[str, BearingGeometry] = {
         n_balls=16, ball_diameter_m=8.407e-3, pitch_diameter_m=71.501e-3,
         contact_angle_rad=math.radians(15.17), name="ZA-2115",
     ),
+    # XJTU-SY run-to-failure rig, LDK UER204 (Wang et al., IEEE Trans. Reliability 2020).
+    "UER204": BearingGeometry(
+        n_balls=8, ball_diameter_m=7.92e-3, pitch_diameter_m=34.55e-3, name="UER204",
+    ),
+    # University of Ottawa varying-speed rig, ER16K (Huang & Baddour, Data in Brief 2018).
+    "ER16K": BearingGeometry(
+        n_balls=9, ball_diameter_m=7.94e-3, pitch_diameter_m=38.52e-3, name="ER16K",
+    ),
+    # MFPT fault data sets: "NICE bearing", rollers 0.235 in, pitch 1.245 in, 8 elements, 0 deg.
+    "MFPT-NICE": BearingGeometry(
+        n_balls=8, ball_diameter_m=0.235 * 25.4e-3, pitch_diameter_m=1.245 * 25.4e-3, name="MFPT-NICE",
+    ),
 }
+
+ALIASES: dict[str, str] = {
+    "CWRU": "6205", "CWRU-DE": "6205", "CWRU-FE": "6203",
+    # Paderborn (Lessmeier et al. 2016) gives 6.75 / 28.55 mm for its 6203: fault frequencies
+    # within 0.2 % of the CWRU fan-end 6203, well inside the +-5 % line search.
+    "PADERBORN": "6203",
+    "IMS": "ZA-2115", "XJTU-SY": "UER204", "UOTTAWA": "ER16K", "MFPT": "MFPT-NICE",
+}
+"""Test rigs and other names for catalogue bearings (matched like the bearing names)."""
+
+_MAKERS = frozenset({"SKF", "FAG", "INA", "SCHAEFFLER", "NSK", "NTN", "KOYO", "NACHI", "TIMKEN", "REXNORD",
+                     "LDK", "NICE", "MB", "ZKL", "ZWZ", "HRB", "C&U"})
+"""Manufacturer words dropped when matching a name ("SKF 6205-2RS JEM" is the 6205)."""
+_SUFFIX = re.compile(r"(\d?(RS[1HLR]?|ZR?|ZZ|RZ|DDU?|LL[BHU]|VV)|C[0-5]|JEMQ?|TN9|TNH|MA?|J|E|P[0-6]|NR?)+")
+"""Seal, shield, clearance, cage and precision suffixes of a designation (2RS, ZZ, C3, JEM...)."""
 
 # key on the command line -> (field, factor to SI)
 _GEOMETRY_KEYS: dict[str, tuple[str, float]] = {
@@ -51,14 +79,28 @@ GEOMETRY_HELP = (
 
 
 def bearing_by_name(name: str) -> BearingGeometry:
-    """The catalogue bearing called ``name`` (case-insensitive)."""
-    key = {k.upper(): k for k in CATALOGUE}.get(name.strip().upper())
-    if key is None:
-        raise InputError(
-            f"unknown bearing {name!r}; known: {', '.join(CATALOGUE)} "
-            f"(or give --geometry {GEOMETRY_HELP})"
-        )
-    return CATALOGUE[key]
+    """The catalogue bearing called ``name``, or the bearing of the test rig called ``name``.
+
+    Case, spaces and dashes do not matter, nor a manufacturer's name, nor (after a space or
+    dash) the seal, shield or clearance suffixes of a bearing designation: "skf 6205-2RS JEM",
+    "6205" and "CWRU" are the same bearing.
+    """
+    known = {_squash(key): key for key in CATALOGUE} | {_squash(alias): key for alias, key in ALIASES.items()}
+    words = [word for word in re.split(r"[\s\-_/,]+", name.upper()) if word and word not in _MAKERS]
+    designation = words[0] if words and all(map(_SUFFIX.fullmatch, words[1:])) else ""
+    for attempt in (name, "".join(words), designation):
+        key = known.get(_squash(attempt))
+        if key is not None:
+            return CATALOGUE[key]
+    raise InputError(
+        f"unknown bearing {name!r}; known: {', '.join(CATALOGUE)}, or a rig: {', '.join(ALIASES)} "
+        f"(or give --geometry {GEOMETRY_HELP})"
+    )
+
+
+def _squash(text: str) -> str:
+    """Letters and digits only, upper case."""
+    return re.sub(r"[^0-9A-Z]", "", text.upper())
 
 
 def parse_geometry(text: str) -> BearingGeometry:

@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 
 from ballpass.errors import InputError
 from ballpass.simulate import CATALOGUE, BearingGeometry, bearing_by_name, parse_geometry
+from ballpass.simulate.kinematics import fault_frequencies
 
 
 def geometry_text(g: BearingGeometry) -> str:
@@ -135,3 +136,28 @@ def test_catalogue_holds_the_reference_bearings():
     assert bearing_by_name(" za-2115 ").name == "ZA-2115"
     with pytest.raises(InputError, match="unknown bearing"):
         bearing_by_name("6999")
+
+
+@pytest.mark.parametrize(("name", "shaft_hz", "published"), [
+    ("MFPT", 25.0, {"bpfo": 81.125, "bpfi": 118.875}),       # MFPT data set documentation
+    ("LDK UER204", 40.0, {"bpfo": 123.32, "bpfi": 196.68}),  # XJTU-SY, 2400 rpm
+])
+def test_rig_bearings_give_the_published_fault_frequencies(name, shaft_hz, published):
+    lines = fault_frequencies(bearing_by_name(name), shaft_hz)
+    for key, hz in published.items():
+        assert lines[key] == pytest.approx(hz, rel=2e-4)
+
+
+@pytest.mark.parametrize(("text", "name"), [
+    ("SKF 6205-2RS JEM", "6205"), ("6205-2RS", "6205"), ("6205 ZZ C3", "6205"), ("cwru", "6205"),
+    ("CWRU-FE", "6203"),
+    ("Rexnord ZA2115", "ZA-2115"), ("ims", "ZA-2115"), ("xjtu-sy", "UER204"), ("FAG 6203", "6203"),
+])
+def test_names_match_without_maker_suffix_or_punctuation(text, name):
+    assert bearing_by_name(text).name == name
+
+
+@pytest.mark.parametrize("text", ["62052RS", "SKF", "", "6206-2RS", "6205-XYZ"])
+def test_unmatched_names_are_refused_with_the_known_list(text):
+    with pytest.raises(InputError, match=r"unknown bearing .*known: 6305.*a rig: CWRU.*--geometry"):
+        bearing_by_name(text)
