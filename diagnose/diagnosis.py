@@ -10,8 +10,10 @@ the background. The call is reported as "uncertain" when
   stand out (:data:`~ballpass.diagnose.shaft_speed.MIN_SHAFT_LINES`); or
 - the probability is below :data:`MIN_CONFIDENCE` or the model's ``uncertain_below_`` (set on
   held-out simulated conditions), or fewer than two thirds of the windows agree; or
-- the envelope spectrum does not back it: a fault whose own lines are not the strongest or do
-  not reach :data:`EVIDENCE_DB`, or "healthy" while some family's lines do; or
+- the envelope spectrum does not back it: a fault whose own lines (off the shaft orders) do
+  not reach :data:`EVIDENCE_DB`, or while another family stands higher with lines that the
+  called family's harmonics and sidebands do not explain; or "healthy" while some family's
+  lines reach it; or
 - "healthy" for a record more impulsive than the model's simulated healthy machines
   (``healthy_peak_sk_``): impacts that fit no fault frequency (a fault whose lines are smeared,
   looseness, rubbing) are not a sound bearing.
@@ -35,7 +37,8 @@ from scipy.signal import resample_poly
 from ..errors import InputError
 from ..simulate.geometry import BearingGeometry
 from ..simulate.kinematics import fault_frequencies
-from .features import envelope_evidence, extract_features
+from .fault_bands import FAULT_CLASS, FAULT_FAMILIES, LINE_FAMILIES, sideband_orders, unexplained_harmonics
+from .features import EnvelopeEvidence, FeatureOptions, envelope_evidence, extract_features
 from .model import HEALTHY_IMPULSIVENESS_QUANTILE, IMPULSIVENESS_COLUMN, BearingDiagnosisModel
 from .novelty import NOVEL_SHARE, Novelty, novelty
 from .preprocess import MIN_LINE_SPACING_BINS, rational_ratio
@@ -164,23 +167,42 @@ def _evidence(signal: np.ndarray, fs_hz: float, shaft_hz: float,
     return ev, lines
 
 
-def _weigh_evidence(verdict: str, lines: list[LineEvidence]) -> tuple[str, str | None]:
+def _weigh_evidence(verdict: str, lines: list[LineEvidence], ev: EnvelopeEvidence) -> tuple[str, str | None]:
     """The model's call checked against the envelope spectrum: a fault needs its own lines to
-    stand out (at least :data:`EVIDENCE_DB`) and highest; "healthy" needs no line to."""
-    strongest = max(lines, key=lambda e: e.prominence_db)
+    stand out (at least :data:`EVIDENCE_DB`) and no other family's lines that it cannot explain
+    to stand higher; "healthy" needs no line to stand out."""
     if verdict == "healthy":
+        strongest = max(lines, key=lambda e: e.prominence_db)
         if strongest.prominence_db >= EVIDENCE_DB:
             return UNCERTAIN, (f"the model sees no fault, but the {strongest.family} lines stand "
                                f"{strongest.prominence_db:.1f} dB over the background")
         return verdict, None
-    own = next(e for e in lines if e.family == verdict)
-    if own.prominence_db < EVIDENCE_DB:
-        return UNCERTAIN, (f"the {verdict} lines stand only {own.prominence_db:.1f} dB over the "
-                           f"background (evidence needs {EVIDENCE_DB:.0f} dB)")
-    if strongest.family != verdict:
-        return UNCERTAIN, (f"the model says {verdict}, but the {strongest.family} lines stand "
-                           f"higher ({strongest.prominence_db:.1f} vs {own.prominence_db:.1f} dB)")
+    given = _prominence_given(verdict, ev)
+    own_db = given.pop(verdict)
+    if own_db < EVIDENCE_DB:
+        return UNCERTAIN, (f"the {verdict} lines stand only {own_db:.1f} dB over the background off "
+                           f"the shaft orders (evidence needs {EVIDENCE_DB:.0f} dB)")
+    rivals = {family: db for family, db in given.items() if db is not None and db > own_db}
+    if rivals:
+        rival = max(rivals, key=rivals.get)
+        return UNCERTAIN, (f"the model says {verdict}, but {rival} lines that the {verdict} lines and "
+                           f"their sidebands do not explain stand higher ({rivals[rival]:.1f} vs "
+                           f"{own_db:.1f} dB)")
     return verdict, None
+
+
+def _prominence_given(verdict: str, ev: EnvelopeEvidence) -> dict[str, float | None]:
+    """Per fault class, the mean prominence (dB) of its harmonics that neither the shaft orders
+    nor the ``verdict`` family's lines explain (None: every one is explained); for the verdict
+    family itself, of its harmonics off the shaft orders."""
+    found = np.array([[ev.found_hz[family] / ev.shaft_hz for family in FAULT_FAMILIES]])
+    orders = np.array([[ev.fault_hz[family] / ev.shaft_hz for family in LINE_FAMILIES]])
+    peaks = np.array([ev.harmonics_db[family] for family in FAULT_FAMILIES])
+    explaining = FAULT_FAMILIES.index(FAMILY_OF_FAULT[verdict])
+    clear = unexplained_harmonics(found, sideband_orders(orders), explaining, peaks.shape[1],
+                                  FeatureOptions().clean_tolerance)[0]
+    return {FAULT_CLASS[family]: float(peaks[f, clear[f]].mean()) if clear[f].any() else None
+            for f, family in enumerate(FAULT_FAMILIES)}
 
 
 def _weigh_impulsiveness(verdict: str, peak_sk: float, healthy_peak_sk: float) -> tuple[str, str | None]:
@@ -263,7 +285,7 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         reasons.append(f"only {agreement:.0%} of the windows agree")
     ev, lines = _evidence(signal, fs_hz, speed.shaft_hz, geometry)
     if verdict != UNCERTAIN:
-        verdict, reason = _weigh_evidence(verdict, lines)
+        verdict, reason = _weigh_evidence(verdict, lines, ev)
         reasons += [reason] if reason else []
     if verdict != UNCERTAIN:
         peak_sk = float(np.median(features[IMPULSIVENESS_COLUMN]))

@@ -146,6 +146,51 @@ def harmonic_separation(
     return distance
 
 
+def unexplained_harmonics(
+    fault_line_orders: NDArray[np.float64],
+    modulation_orders: NDArray[np.float64],
+    explaining: int,
+    harmonics: int,
+    tolerance: float,
+) -> NDArray[np.bool_]:
+    """Which fault harmonics the ``explaining`` family's lines and the shaft orders leave unexplained.
+
+    The question behind a call "the defect is family ``e``": do other families show lines
+    that ``e`` (harmonics ``j f_e`` and sidebands ``j f_e +- m s_e``, ``m <=
+    MODULATION_SIDEBANDS``) and the integer shaft orders cannot account for? Unlike
+    :func:`harmonic_separation`, which family explains does not depend on strength.
+
+    Parameters
+    ----------
+    fault_line_orders, modulation_orders : ndarray, shape (N, 3)
+        As in :func:`harmonic_separation`.
+    explaining : int
+        Index of the explaining family in :data:`FAULT_FAMILIES`.
+    harmonics : int
+        Harmonics ``k = 1..K``.
+    tolerance : float
+        Relative distance (fraction of the harmonic's order) below which a line is explained.
+
+    Returns
+    -------
+    ndarray of bool, shape (N, 3, K)
+        True where a harmonic is more than ``tolerance`` from every shaft order and, for the
+        other families, from every line of family ``explaining``. The explaining family's own
+        harmonics are all True when each of them sits on a shaft order (nothing to choose).
+    """
+    h = harmonic_orders(fault_line_orders, harmonics)                         # (N, 3, K)
+    clear = _relative_distance(h, np.ones_like(fault_line_orders), 0.0) > tolerance
+    step = np.broadcast_to(fault_line_orders[:, explaining : explaining + 1], fault_line_orders.shape)
+    spacing = modulation_orders[:, explaining : explaining + 1, np.newaxis]
+    sidebands = np.arange(-MODULATION_SIDEBANDS, MODULATION_SIDEBANDS + 1)
+    by_family = np.minimum.reduce([_relative_distance(h, step, m * spacing) for m in sidebands]) > tolerance
+    others = np.arange(fault_line_orders.shape[1]) != explaining
+    clear[:, others] &= by_family[:, others]
+    own = clear[:, explaining]
+    clear[:, explaining] = own | ~own.any(axis=1, keepdims=True)
+    return clear
+
+
 def _relative_distance(h: NDArray[np.float64], step: NDArray[np.float64], offset) -> NDArray[np.float64]:
     """Distance from ``h`` (N, F, K) to the nearest line ``j step + offset``, ``j >= 1``."""
     s = step[..., np.newaxis]

@@ -11,11 +11,12 @@ import pytest
 import skops.io as sio
 
 from ballpass.datasets import load_dataset
-from ballpass.diagnose.diagnosis import diagnose_signal, windows_of
+from ballpass.diagnose.diagnosis import _weigh_evidence, diagnose_signal, windows_of
+from ballpass.diagnose.features import EnvelopeEvidence
 from ballpass.diagnose.model_store import load_model, save_model
 from ballpass.diagnose.novelty import NOVEL_SHARE
 from ballpass.diagnose.training import dataset_features, model_feature_columns, train_model
-from ballpass.diagnose.verdict import MIN_SIZE_SKILL, UNCERTAIN
+from ballpass.diagnose.verdict import MIN_SIZE_SKILL, UNCERTAIN, LineEvidence
 from ballpass.errors import InputError
 from ballpass.simulate.catalogue import bearing_by_name
 from ballpass.simulate.records import RecordSpec, Resonance, synthesize
@@ -259,3 +260,40 @@ def test_missing_speed_is_refused(small_model):
 def test_labels_of_the_small_set_cover_every_class(small_training_set):
     _, labels = load_dataset(small_training_set)
     assert set(labels["fault"]) == {"healthy", "outer", "inner", "ball"}
+
+
+def _evidence_on(found_orders: dict[str, float], harmonics_db: dict[str, list[float]], shaft_hz=35.0):
+    """Hand-made envelope evidence: each family's comb found at ``found_orders`` (shaft orders)."""
+    families = {"outer": "bpfo", "inner": "bpfi", "ball": "two_bsf"}
+    ev = EnvelopeEvidence(
+        shaft_hz=shaft_hz,
+        fault_hz={**{families[f]: o * shaft_hz for f, o in found_orders.items()}, "ftf": 0.4 * shaft_hz},
+        found_hz={families[f]: o * shaft_hz for f, o in found_orders.items()},
+        prominence_db={}, clean_prominence_db={}, dominance_db={},
+        harmonics_db={families[f]: np.array(db) for f, db in harmonics_db.items()},
+        band=None, freqs_hz=np.zeros(1), ses=np.zeros(1), background=np.zeros(1), analysis_fs_hz=9000.0)
+    lines = [LineEvidence(f, found_orders[f] * shaft_hz, tuple(db), float(np.mean(db)))
+             for f, db in harmonics_db.items()]
+    return lines, ev
+
+
+def test_a_fault_call_stands_against_lines_its_own_sidebands_explain():
+    """An outer comb on shaft orders (slip) with shaft sidebands: the 2 x BSF comb at BPFO + 1
+    order is its sideband series, and the BPFI comb sits on shaft orders; neither contradicts."""
+    lines, ev = _evidence_on({"outer": 3.0, "inner": 4.92, "ball": 4.0},
+                             {"outer": [32, 28, 26, 23, 18], "inner": [24, 22, 18, 14, 11],
+                              "ball": [35, 34, 33, 30, 30]})
+    assert _weigh_evidence("outer", lines, ev) == ("outer", None)
+
+
+def test_a_fault_call_is_uncertain_when_another_family_stands_higher_unexplained():
+    lines, ev = _evidence_on({"outer": 3.0, "inner": 4.92, "ball": 4.4},
+                             {"outer": [32, 28, 26, 23, 18], "inner": [24, 22, 18, 14, 11],
+                              "ball": [40, 38, 6, 5, 4]})
+    verdict, reason = _weigh_evidence("outer", lines, ev)
+    assert verdict == UNCERTAIN and "ball lines that the outer lines" in reason
+    assert "27.7 vs 25.4" in reason                   # 2 x BSF harmonics k = 1, 2, 4 are clear
+    weak, ev = _evidence_on({"outer": 3.3, "inner": 4.92, "ball": 4.4},
+                            {"outer": [9, 8, 7, 6, 5], "inner": [5] * 5, "ball": [5] * 5})
+    verdict, reason = _weigh_evidence("outer", weak, ev)
+    assert verdict == UNCERTAIN and "outer lines stand only" in reason

@@ -10,6 +10,7 @@ from ballpass.diagnose.fault_bands import (
     harmonic_separation,
     highest_line_order,
     sideband_orders,
+    unexplained_harmonics,
 )
 from ballpass.errors import InputError
 from ballpass.simulate.catalogue import bearing_by_name
@@ -54,6 +55,20 @@ def test_the_strongest_family_keeps_lines_a_weaker_one_borrows():
     assert sep_bpfi_strong[0, 2, 0] < 1e-12 and sep_bpfi_strong[0, 1, 0] > 0.05
     sep_ball_strong = harmonic_separation(found, modulation, np.array([[0.0, 15.0, 20.0]]), 1)
     assert sep_ball_strong[0, 1, 0] < 1e-12 and sep_ball_strong[0, 2, 0] > 0.05
+
+
+def test_unexplained_harmonics_follow_the_hypothesis_not_the_strength():
+    # BPFO 3.05 sits near shaft orders; 2 x BSF 4.05 is BPFO + 1 (its shaft sideband), k x 4.05
+    # = k x BPFO + k; BPFI 4.4 is clear of both at k = 1, 2
+    found = np.array([[3.05, 4.4, 4.05]])
+    modulation = np.array([[1.0, 1.0, 0.4]])
+    given_outer = unexplained_harmonics(found, modulation, 0, 3, 0.02)[0]
+    assert given_outer[0].all()                       # own: every harmonic on a shaft order -> all
+    assert not given_outer[2].any()                   # explained by BPFO and its sidebands
+    assert given_outer[1].tolist() == [True, True, False]   # 3 x 4.4 = 13.2: 1.5 % from 13
+    given_ball = unexplained_harmonics(found, modulation, 2, 3, 0.02)[0]
+    assert not given_ball[0].any()                    # BPFO harmonics on shaft orders
+    assert given_ball[2].all()                        # own: on shaft orders too -> all count
 
 
 def _spectrum_with_lines(n_bins, lines_bins, height, rng):
