@@ -161,6 +161,15 @@ def read_lines(
     )
 
 
+def prominence_at(ses: NDArray[np.float64], bg: NDArray[np.float64], centre_bins: NDArray[np.float64],
+                  line_width: float) -> NDArray[np.float64]:
+    """Peak over background (dB) of lines read at ``centre_bins`` (N, ...) of spectra (N, M), in
+    windows as wide as :func:`read_lines`' (``max(2 bins, line_width x centre)`` each side)."""
+    half = np.maximum(MIN_HALF_WIDTH_BINS, line_width * centre_bins)
+    peak, _, bg_line = _window_stats(ses, bg, centre_bins, half)
+    return _db(peak / bg_line)
+
+
 def _db(ratio: NDArray[np.float64]) -> NDArray[np.float64]:
     """Amplitude ratio in dB (``20 log10``), with ratios floored at 1e-12."""
     return 20.0 * np.log10(np.maximum(ratio, 1e-12))

@@ -37,7 +37,14 @@ from scipy.signal import resample_poly
 from ..errors import InputError
 from ..simulate.geometry import BearingGeometry
 from ..simulate.kinematics import fault_frequencies
-from .fault_bands import FAULT_CLASS, FAULT_FAMILIES, LINE_FAMILIES, sideband_orders, unexplained_harmonics
+from .band_metrics import prominence_at
+from .fault_bands import (
+    FAULT_CLASS,
+    FAULT_FAMILIES,
+    LINE_FAMILIES,
+    sideband_orders,
+    unexplained_harmonics,
+)
 from .features import EnvelopeEvidence, FeatureOptions, envelope_evidence, extract_features
 from .model import HEALTHY_IMPULSIVENESS_QUANTILE, IMPULSIVENESS_COLUMN, BearingDiagnosisModel
 from .novelty import NOVEL_SHARE, Novelty, novelty
@@ -168,9 +175,9 @@ def _evidence(signal: np.ndarray, fs_hz: float, shaft_hz: float,
 
 
 def _weigh_evidence(verdict: str, lines: list[LineEvidence], ev: EnvelopeEvidence) -> tuple[str, str | None]:
-    """The model's call checked against the envelope spectrum: a fault needs its own lines to
-    stand out (at least :data:`EVIDENCE_DB`) and no other family's lines that it cannot explain
-    to stand higher; "healthy" needs no line to stand out."""
+    """The model's call checked against the envelope spectrum: a fault needs its own lines, off
+    the shaft harmonics, to stand out (at least :data:`EVIDENCE_DB`) and no other family's
+    lines that it cannot explain to stand higher; "healthy" needs no line to stand out."""
     if verdict == "healthy":
         strongest = max(lines, key=lambda e: e.prominence_db)
         if strongest.prominence_db >= EVIDENCE_DB:
@@ -179,9 +186,14 @@ def _weigh_evidence(verdict: str, lines: list[LineEvidence], ev: EnvelopeEvidenc
         return verdict, None
     given = _prominence_given(verdict, ev)
     own_db = given.pop(verdict)
+    if own_db is None:      # every harmonic on a shaft order: do they stand above the shaft comb?
+        own_db, comb_db = _against_shaft_comb(verdict, ev)
+        if own_db <= comb_db:
+            return UNCERTAIN, (f"every {verdict} harmonic falls on a shaft harmonic, and they stand no "
+                               f"higher than the other shaft harmonics ({own_db:.1f} vs {comb_db:.1f} dB)")
     if own_db < EVIDENCE_DB:
         return UNCERTAIN, (f"the {verdict} lines stand only {own_db:.1f} dB over the background off "
-                           f"the shaft orders (evidence needs {EVIDENCE_DB:.0f} dB)")
+                           f"the shaft harmonics (evidence needs {EVIDENCE_DB:.0f} dB)")
     rivals = {family: db for family, db in given.items() if db is not None and db > own_db}
     if rivals:
         rival = max(rivals, key=rivals.get)
@@ -191,10 +203,26 @@ def _weigh_evidence(verdict: str, lines: list[LineEvidence], ev: EnvelopeEvidenc
     return verdict, None
 
 
+def _against_shaft_comb(verdict: str, ev: EnvelopeEvidence) -> tuple[float, float]:
+    """Mean prominence (dB) of the ``verdict`` family's harmonics, and of the shaft orders
+    ``1..`` up to its last harmonic that none of them lands on."""
+    family = FAMILY_OF_FAULT[verdict]
+    own = np.asarray(ev.harmonics_db[family])
+    top = own.size * ev.found_hz[family] / ev.shaft_hz
+    taken = np.rint(np.arange(1, own.size + 1) * ev.found_hz[family] / ev.shaft_hz)
+    others = np.setdiff1d(np.arange(1, int(np.floor(top)) + 1), taken)
+    if others.size == 0:
+        return float(own.mean()), -np.inf
+    bin_hz = float(ev.freqs_hz[1] - ev.freqs_hz[0])
+    comb = prominence_at(ev.ses[np.newaxis], ev.background[np.newaxis],
+                         others[np.newaxis] * ev.shaft_hz / bin_hz, FeatureOptions().line_width)
+    return float(own.mean()), float(comb.mean())
+
+
 def _prominence_given(verdict: str, ev: EnvelopeEvidence) -> dict[str, float | None]:
-    """Per fault class, the mean prominence (dB) of its harmonics that neither the shaft orders
-    nor the ``verdict`` family's lines explain (None: every one is explained); for the verdict
-    family itself, of its harmonics off the shaft orders."""
+    """Per fault class, the mean prominence (dB) of its harmonics off the shaft orders that,
+    other than the ``verdict`` family's, are not its lines or sidebands either (None: no such
+    harmonic); "off" and "not" as in the model's clean harmonics (``clean_tolerance``)."""
     found = np.array([[ev.found_hz[family] / ev.shaft_hz for family in FAULT_FAMILIES]])
     orders = np.array([[ev.fault_hz[family] / ev.shaft_hz for family in LINE_FAMILIES]])
     peaks = np.array([ev.harmonics_db[family] for family in FAULT_FAMILIES])

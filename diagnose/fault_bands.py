@@ -155,9 +155,9 @@ def unexplained_harmonics(
 ) -> NDArray[np.bool_]:
     """Which fault harmonics the ``explaining`` family's lines and the shaft orders leave unexplained.
 
-    The question behind a call "the defect is family ``e``": do other families show lines
-    that ``e`` (harmonics ``j f_e`` and sidebands ``j f_e +- m s_e``, ``m <=
-    MODULATION_SIDEBANDS``) and the integer shaft orders cannot account for? Unlike
+    The question behind a call "the defect is family ``e``": which lines can be told from the
+    shaft harmonics, and do other families show lines that ``e`` (harmonics ``j f_e`` and
+    sidebands ``j f_e +- m s_e``, ``m <= MODULATION_SIDEBANDS``) cannot account for? Unlike
     :func:`harmonic_separation`, which family explains does not depend on strength.
 
     Parameters
@@ -169,14 +169,14 @@ def unexplained_harmonics(
     harmonics : int
         Harmonics ``k = 1..K``.
     tolerance : float
-        Relative distance (fraction of the harmonic's order) below which a line is explained.
+        Relative distance (fraction of the harmonic's order) below which a harmonic is
+        explained by a shaft order or a line of family ``explaining``.
 
     Returns
     -------
     ndarray of bool, shape (N, 3, K)
-        True where a harmonic is more than ``tolerance`` from every shaft order and, for the
-        other families, from every line of family ``explaining``. The explaining family's own
-        harmonics are all True when each of them sits on a shaft order (nothing to choose).
+        True where a harmonic is farther than ``tolerance`` from every shaft order and, for
+        the other families, from every line of family ``explaining``.
     """
     h = harmonic_orders(fault_line_orders, harmonics)                         # (N, 3, K)
     clear = _relative_distance(h, np.ones_like(fault_line_orders), 0.0) > tolerance
@@ -186,8 +186,6 @@ def unexplained_harmonics(
     by_family = np.minimum.reduce([_relative_distance(h, step, m * spacing) for m in sidebands]) > tolerance
     others = np.arange(fault_line_orders.shape[1]) != explaining
     clear[:, others] &= by_family[:, others]
-    own = clear[:, explaining]
-    clear[:, explaining] = own | ~own.any(axis=1, keepdims=True)
     return clear
 
 

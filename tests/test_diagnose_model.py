@@ -262,38 +262,49 @@ def test_labels_of_the_small_set_cover_every_class(small_training_set):
     assert set(labels["fault"]) == {"healthy", "outer", "inner", "ball"}
 
 
-def _evidence_on(found_orders: dict[str, float], harmonics_db: dict[str, list[float]], shaft_hz=35.0):
-    """Hand-made envelope evidence: each family's comb found at ``found_orders`` (shaft orders)."""
+def _evidence_on(found_orders: dict[str, float], harmonics_db: dict[str, list[float]], comb_db: float = 10.0,
+                 shaft_hz=35.0):
+    """Hand-made envelope evidence: each family's comb found at ``found_orders`` (shaft orders),
+    its harmonics read at ``harmonics_db``, and every shaft order standing ``comb_db``."""
     families = {"outer": "bpfo", "inner": "bpfi", "ball": "two_bsf"}
+    freqs = np.arange(0.0, 1500.0, 0.25)
+    ses = np.ones_like(freqs)
+    ses[np.rint(np.arange(1, 40) * shaft_hz / 0.25).astype(int)] = 10 ** (comb_db / 20)
     ev = EnvelopeEvidence(
         shaft_hz=shaft_hz,
         fault_hz={**{families[f]: o * shaft_hz for f, o in found_orders.items()}, "ftf": 0.4 * shaft_hz},
         found_hz={families[f]: o * shaft_hz for f, o in found_orders.items()},
         prominence_db={}, clean_prominence_db={}, dominance_db={},
         harmonics_db={families[f]: np.array(db) for f, db in harmonics_db.items()},
-        band=None, freqs_hz=np.zeros(1), ses=np.zeros(1), background=np.zeros(1), analysis_fs_hz=9000.0)
+        band=None, freqs_hz=freqs, ses=ses, background=np.ones_like(freqs), analysis_fs_hz=9000.0)
     lines = [LineEvidence(f, found_orders[f] * shaft_hz, tuple(db), float(np.mean(db)))
              for f, db in harmonics_db.items()]
     return lines, ev
 
 
+ON_SHAFT_ORDERS = {"outer": 3.0, "inner": 4.92, "ball": 4.0}
+LINES_DB = {"outer": [32, 28, 26, 23, 18], "inner": [24, 22, 18, 14, 11], "ball": [35, 34, 33, 30, 30]}
+
+
 def test_a_fault_call_stands_against_lines_its_own_sidebands_explain():
-    """An outer comb on shaft orders (slip) with shaft sidebands: the 2 x BSF comb at BPFO + 1
-    order is its sideband series, and the BPFI comb sits on shaft orders; neither contradicts."""
-    lines, ev = _evidence_on({"outer": 3.0, "inner": 4.92, "ball": 4.0},
-                             {"outer": [32, 28, 26, 23, 18], "inner": [24, 22, 18, 14, 11],
-                              "ball": [35, 34, 33, 30, 30]})
+    """An outer comb on shaft orders (slip) above a weak shaft comb: the 2 x BSF comb at BPFO + 1
+    order is its sideband series, the BPFI comb sits on shaft orders; neither contradicts."""
+    lines, ev = _evidence_on(ON_SHAFT_ORDERS, LINES_DB, comb_db=10.0)
     assert _weigh_evidence("outer", lines, ev) == ("outer", None)
 
 
+def test_a_fault_call_on_shaft_orders_no_higher_than_the_shaft_comb_is_uncertain():
+    lines, ev = _evidence_on(ON_SHAFT_ORDERS, LINES_DB, comb_db=30.0)
+    verdict, reason = _weigh_evidence("outer", lines, ev)
+    assert verdict == UNCERTAIN and "no higher than the other shaft harmonics (25.4 vs 30.0 dB)" in reason
+
+
 def test_a_fault_call_is_uncertain_when_another_family_stands_higher_unexplained():
-    lines, ev = _evidence_on({"outer": 3.0, "inner": 4.92, "ball": 4.4},
-                             {"outer": [32, 28, 26, 23, 18], "inner": [24, 22, 18, 14, 11],
-                              "ball": [40, 38, 6, 5, 4]})
+    lines, ev = _evidence_on({**ON_SHAFT_ORDERS, "ball": 4.4}, {**LINES_DB, "ball": [40, 38, 6, 5, 4]})
     verdict, reason = _weigh_evidence("outer", lines, ev)
     assert verdict == UNCERTAIN and "ball lines that the outer lines" in reason
     assert "27.7 vs 25.4" in reason                   # 2 x BSF harmonics k = 1, 2, 4 are clear
     weak, ev = _evidence_on({"outer": 3.3, "inner": 4.92, "ball": 4.4},
                             {"outer": [9, 8, 7, 6, 5], "inner": [5] * 5, "ball": [5] * 5})
     verdict, reason = _weigh_evidence("outer", weak, ev)
-    assert verdict == UNCERTAIN and "outer lines stand only" in reason
+    assert verdict == UNCERTAIN and "outer lines stand only 7.3 dB" in reason   # k = 1, 2, 5 clear

@@ -63,12 +63,14 @@ def test_unexplained_harmonics_follow_the_hypothesis_not_the_strength():
     found = np.array([[3.05, 4.4, 4.05]])
     modulation = np.array([[1.0, 1.0, 0.4]])
     given_outer = unexplained_harmonics(found, modulation, 0, 3, 0.02)[0]
-    assert given_outer[0].all()                       # own: every harmonic on a shaft order -> all
+    assert not given_outer[0].any()                   # every BPFO harmonic on a shaft order
     assert not given_outer[2].any()                   # explained by BPFO and its sidebands
     assert given_outer[1].tolist() == [True, True, False]   # 3 x 4.4 = 13.2: 1.5 % from 13
-    given_ball = unexplained_harmonics(found, modulation, 2, 3, 0.02)[0]
-    assert not given_ball[0].any()                    # BPFO harmonics on shaft orders
-    assert given_ball[2].all()                        # own: on shaft orders too -> all count
+    given_inner = unexplained_harmonics(found, modulation, 1, 3, 0.02)[0]
+    assert given_inner[1].tolist() == [True, True, False]   # its own: only the shaft orders count
+    assert not given_inner[2].any()                   # k x 4.05: 1.2 % from the shaft orders 4, 8, 12
+    loose = unexplained_harmonics(found, modulation, 1, 3, 0.001)[0]
+    assert loose[0].all() and loose[2].all()          # a tight tolerance explains nothing
 
 
 def _spectrum_with_lines(n_bins, lines_bins, height, rng):

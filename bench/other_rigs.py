@@ -1,0 +1,82 @@
+"""Does the default model carry over to bearings, rates and speeds the real data do not cover?
+
+Simulated "other rigs": every catalogue bearing, recorded at several acquisition rates and
+shaft speeds, healthy and with a defect of each type, every other effect (resonances, noise,
+slip, shaft and mains lines, tones, spikes, modulated noise) drawn at random from the
+training ranges, 4 s per record. Each record is diagnosed at its own rate (resampled to the
+model's 9 kHz inside `diagnose`, as a user's file would be). The tables give, per bearing, per
+rate and per fault type, the share called right, *uncertain*, and confidently wrong.
+
+This measures transfer across geometry, rate and speed within the simulation, not realism:
+the real recordings are what ``ballpass evaluate`` is for.
+
+    python bench/other_rigs.py                 # 7 bearings x 3 rates x 3 speeds x 4 types x 3
+    python bench/other_rigs.py --seeds 4 --defect-mm 1.0 --jobs 2
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+
+import pandas as pd
+from joblib import Parallel, delayed
+from tqdm import tqdm
+
+from ballpass.datasets.sampling import realistic_spec
+from ballpass.diagnose.diagnosis import diagnose_signal
+from ballpass.diagnose.model_store import load_default_model
+from ballpass.diagnose.verdict import UNCERTAIN
+from ballpass.simulate.catalogue import CATALOGUE
+from ballpass.simulate.records import synthesize
+
+RATES_HZ = (12_000.0, 25_600.0, 48_000.0)
+RPMS = (900.0, 1800.0, 2700.0)
+FAULTS = ("healthy", "outer", "inner", "ball")
+DURATION_S = 4.0
+
+
+def diagnose_case(bearing: str, fs_hz: float, rpm: float, fault: str, seed: int, defect_mm: float) -> dict:
+    """One simulated record of ``bearing`` diagnosed: its verdict and the model's call."""
+    fixed = {"fault": fault, "geometry": CATALOGUE[bearing], "shaft_hz": rpm / 60.0,
+             "defect_length_m": 0.0 if fault == "healthy" else defect_mm * 1e-3}
+    spec = realistic_spec(fixed, seed)
+    signal = synthesize([spec], fs_hz, DURATION_S)[0]
+    result = diagnose_signal(signal, fs_hz, spec.geometry, load_default_model(), rpm=rpm)
+    return {"bearing": bearing, "fs_hz": fs_hz, "rpm": rpm, "truth": fault, "seed": seed,
+            "verdict": result.verdict, "model": result.fault_type}
+
+
+def outcome_table(results: pd.DataFrame, by: str) -> pd.DataFrame:
+    """Per value of ``by``: records, share right, uncertain and confidently wrong (%)."""
+    right = results["verdict"] == results["truth"]
+    uncertain = results["verdict"] == UNCERTAIN
+    frame = results.assign(right=right, uncertain=uncertain, wrong=~right & ~uncertain)
+    table = frame.groupby(by)[["right", "uncertain", "wrong"]].mean().mul(100).round(1)
+    return table.assign(n=frame.groupby(by).size())
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=3, help="records per case")
+    parser.add_argument("--defect-mm", type=float, default=0.5, help="defect length, mm")
+    parser.add_argument("--jobs", type=int, default=2)
+    args = parser.parse_args()
+    cases = list(itertools.product(CATALOGUE, RATES_HZ, RPMS, FAULTS, range(args.seeds)))
+    # every case its own seed, so that each draws its own nuisances (slip, resonances, noise...)
+    rows = Parallel(n_jobs=args.jobs)(
+        delayed(diagnose_case)(*case[:4], seed, args.defect_mm)
+        for seed, case in enumerate(tqdm(cases, desc="records")))
+    results = pd.DataFrame(rows)
+    right = (results["verdict"] == results["truth"]).mean()
+    wrong = ((results["verdict"] != results["truth"]) & (results["verdict"] != UNCERTAIN)).mean()
+    print(f"{len(results)} simulated records, {args.defect_mm:g} mm defects: right {right:.1%}, "
+          f"uncertain {(results['verdict'] == UNCERTAIN).mean():.1%}, confidently wrong {wrong:.1%}\n")
+    for by in ("bearing", "fs_hz", "rpm", "truth"):
+        print(outcome_table(results, by).to_string(), end="\n\n")
+    print("confusion (rows: truth, columns: verdict):")
+    print(pd.crosstab(results["truth"], results["verdict"]).to_string())
+
+
+if __name__ == "__main__":
+    main()
