@@ -190,25 +190,26 @@ def evaluate_manifest(manifest: Path, diagnose: DiagnoseFn, resample_hz: float |
                               baseline_fs_hz=None if base_fs is None or math.isnan(base_fs)
                               else float(base_fs))
         except SpeedUnreadable:     # a speed read from the signal that cannot be used: no call
-            rows.append({**entry, "rpm": math.nan, "verdict": UNCERTAIN, "most_likely": "",
-                         "probability": math.nan, "predicted_size_mm": None,
-                         "agreement": math.nan, "novelty": math.nan})
-            if progress:
-                progress(f"{row['file']}: {UNCERTAIN} (speed unreadable; truth {row['fault']})")
-            continue
+            result = None
         except InputError as exc:
             raise InputError(f"manifest {manifest} line {_line(index)}: {exc}") from None
-        rows.append({
-            **entry, "rpm": result.shaft_hz * 60.0, "verdict": result.verdict,
-            "most_likely": result.fault_type,
-            "probability": result.probability, "predicted_size_mm": result.size_mm,
-            "agreement": result.window_agreement,
-            "novelty": result.baseline["novelty"] if result.baseline else math.nan,
-        })
+        rows.append({**entry, **_outcome(result)})
         if progress:
-            progress(f"{row['file']}: {result.verdict} (truth {row['fault']})")
+            said = f"{UNCERTAIN} (speed unreadable;" if result is None else f"{result.verdict} ("
+            progress(f"{row['file']}: {said} truth {row['fault']})")
     records = pd.DataFrame(rows)
     return summarise(records)
+
+
+def _outcome(result: Diagnosis | None) -> dict:
+    """The evaluation columns of one diagnosis (None: the speed could not be read, no call)."""
+    if result is None:
+        return {"rpm": math.nan, "verdict": UNCERTAIN, "most_likely": "", "probability": math.nan,
+                "predicted_size_mm": None, "agreement": math.nan, "novelty": math.nan}
+    return {"rpm": result.shaft_hz * 60.0, "verdict": result.verdict, "most_likely": result.fault_type,
+            "probability": result.probability, "predicted_size_mm": result.size_mm,
+            "agreement": result.window_agreement,
+            "novelty": result.baseline["novelty"] if result.baseline else math.nan}
 
 
 def summarise(records: pd.DataFrame) -> Evaluation:
