@@ -64,6 +64,17 @@ def positive_float(text: str) -> float:
     return value
 
 
+def positive_int(text: str) -> int:
+    """argparse type: an integer >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} must be a positive integer")
+    return value
+
+
 # ----------------------------------------------------------------------------- frequencies
 
 def _cmd_frequencies(args: argparse.Namespace) -> int:
@@ -189,7 +200,8 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
                 model = _model_from_args(args)
             result = diagnose_file(path, model, geometry=geometry, rpm=rpm, fs_hz=args.fs,
                                    column=args.column, baseline_path=args.baseline,
-                                   baseline_fs_hz=args.baseline_fs)
+                                   baseline_fs_hz=args.baseline_fs, tacho=args.tacho,
+                                   pulses_per_rev=args.ppr)
         except InputError as exc:
             if len(args.files) == 1:
                 raise
@@ -210,8 +222,13 @@ def _add_diagnose(sub) -> None:
     p.add_argument("files", nargs="+", type=Path, help="recordings to diagnose")
     p.add_argument("--fs", type=positive_float, default=None,
                    help="sampling rate, Hz (when the file has no time column or header rate)")
-    p.add_argument("--rpm", type=_rpm_value, default=None,
-                   help="shaft speed in rpm, or 'auto' to estimate it from the signal")
+    speed = p.add_mutually_exclusive_group()
+    speed.add_argument("--rpm", type=_rpm_value, default=None,
+                       help="shaft speed in rpm, or 'auto' to estimate it from the signal")
+    speed.add_argument("--tacho", default=None, metavar="COLUMN",
+                       help="a tachometer pulse channel of the same file (name or index): the speed "
+                            "is read from it and a varying-speed record is order-tracked")
+    p.add_argument("--ppr", type=positive_int, default=1, help="tacho pulses per revolution (1)")
     add_bearing_options(p, default=None)
     p.add_argument("--column", default=None, help="column name or 0-based index to read")
     p.add_argument("--model", type=Path, default=None,

@@ -48,6 +48,7 @@ from .fault_bands import (
 from .features import EnvelopeEvidence, FeatureOptions, envelope_evidence, extract_features
 from .model import HEALTHY_IMPULSIVENESS_QUANTILE, IMPULSIVENESS_COLUMN, BearingDiagnosisModel
 from .novelty import NOVEL_SHARE, Novelty, novelty
+from .order_tracking import TrackedSignal, angular_resample, pulse_times
 from .preprocess import MIN_LINE_SPACING_BINS, rational_ratio
 from .readers import read_recording
 from .rules import DETECT_DB
@@ -112,9 +113,11 @@ def windows_of(signal: np.ndarray, fs_hz: float, window_s: float) -> np.ndarray:
     return np.stack([signal[s:s + length] for s in starts])
 
 
-def resolve_speed(signal: np.ndarray, fs_hz: float, rpm: float | str | None) -> Speed:
+def resolve_speed(signal: np.ndarray, fs_hz: float, rpm: float | str | None,
+                  given_as: str = "given") -> Speed:
     """The shaft speed from ``rpm`` (a number, "auto" to estimate it, or None: refused); the
-    shaft lines are read from the first :data:`EVIDENCE_MAX_S` of ``signal``."""
+    shaft lines are read from the first :data:`EVIDENCE_MAX_S` of ``signal``. ``given_as``
+    says where a number came from."""
     if rpm is None:
         raise InputError("give the shaft speed with --rpm RPM, or --rpm auto to estimate it")
     head = signal[:round(EVIDENCE_MAX_S * fs_hz)]
@@ -132,7 +135,7 @@ def resolve_speed(signal: np.ndarray, fs_hz: float, rpm: float | str | None) -> 
     if not (math.isfinite(rpm) and 0 < rpm <= MAX_RPM):
         raise InputError(f"shaft speed {rpm:g} rpm is not plausible; give --rpm in rpm "
                          f"(0 < rpm <= {MAX_RPM})")
-    return Speed(rpm / 60.0, "given", hint=_speed_hint(head, fs_hz, rpm / 60.0))
+    return Speed(rpm / 60.0, given_as, hint=_speed_hint(head, fs_hz, rpm / 60.0))
 
 
 def _speed_hint(signal: np.ndarray, fs_hz: float, given_hz: float) -> str | None:
@@ -279,11 +282,12 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
                     model: BearingDiagnosisModel, *, rpm: float | str | None,
                     source: str = "signal", baseline: np.ndarray | None = None,
                     baseline_fs_hz: float | None = None,
-                    notes: list[str] | None = None) -> Diagnosis:
-    """Diagnose one recording (1-D signal at ``fs_hz`` Hz, any unit) of ``geometry``."""
+                    notes: list[str] | None = None, speed_source: str = "given") -> Diagnosis:
+    """Diagnose one recording (1-D signal at ``fs_hz`` Hz, any unit) of ``geometry``
+    (``speed_source``: where a numeric ``rpm`` came from, for the report)."""
     window_s = float(model.metadata_["record_duration_s"])
     warnings = check_signal(signal, fs_hz, min_duration_s=min(window_s, 0.5))
-    speed = resolve_speed(signal, fs_hz, rpm)
+    speed = resolve_speed(signal, fs_hz, rpm, speed_source)
     windows = windows_of(signal, fs_hz, window_s)
     try:
         check_window_resolves(window_s, speed.shaft_hz, geometry)
@@ -369,28 +373,61 @@ def diagnose_file(path: Path, model: BearingDiagnosisModel, *, geometry: Bearing
                   rpm: float | str | None, fs_hz: float | None = None,
                   column: str | int | None = None, resample_hz: float | None = None,
                   baseline_path: Path | None = None,
-                  baseline_fs_hz: float | None = None) -> Diagnosis:
+                  baseline_fs_hz: float | None = None, tacho: str | int | None = None,
+                  pulses_per_rev: int = 1) -> Diagnosis:
     """Read ``path`` and :func:`diagnose_signal` it (optionally against a baseline file, whose
-    rate is ``baseline_fs_hz`` or, if None, ``fs_hz`` or the file's own)."""
-    rec = read_recording(path, fs_hz=fs_hz, column=column)
-    if rec.fs_hz is None:
-        raise InputError(f"{path}: the sampling rate is unknown; give it with --fs HZ")
-    signal, fs = rec.signal, rec.fs_hz
+    rate is ``baseline_fs_hz`` or, if None, ``fs_hz`` or the file's own).
+
+    With ``tacho`` (the column of a pulse train, ``pulses_per_rev`` pulses per revolution) the
+    speed comes from it, ``rpm`` is not used, and the recording (and the baseline, from its own
+    tacho column, to the recording's speed) is order-tracked first
+    (:mod:`~ballpass.diagnose.order_tracking`).
+    """
+    rec = _read_rated(path, fs_hz, column, "--fs HZ")
+    signal, fs, source = rec.signal, rec.fs_hz, "given"
+    if tacho is not None:
+        tracked = _order_tracked(rec, path, fs_hz, tacho, pulses_per_rev)
+        signal, rpm = tracked.signal, tracked.shaft_hz * 60.0
+        low, high = (hz * 60.0 for hz in tracked.speed_range_hz)
+        source = (f"mean of the tacho channel {tacho!r} at {pulses_per_rev} pulse(s)/rev, "
+                  f"{low:.0f}-{high:.0f} rpm over the record, order-tracked to it")
     if resample_hz is not None and resample_hz != fs:
         signal, fs = resample_to(signal, fs, resample_hz), float(resample_hz)
     baseline = baseline_fs = None
     if baseline_path is not None:
-        base = read_recording(baseline_path, fs_hz=baseline_fs_hz or fs_hz, column=column)
-        if base.fs_hz is None:
-            raise InputError(f"{baseline_path}: the sampling rate is unknown; give it with "
-                             "--baseline-fs HZ")
+        base = _read_rated(baseline_path, baseline_fs_hz or fs_hz, column, "--baseline-fs HZ")
         baseline, baseline_fs = base.signal, base.fs_hz
+        if tacho is not None:
+            baseline = _order_tracked(base, baseline_path, baseline_fs_hz or fs_hz, tacho, pulses_per_rev,
+                                      shaft_hz=rpm / 60.0).signal
     try:
         return diagnose_signal(signal, fs, geometry, model, rpm=rpm, source=str(path),
-                               baseline=baseline, baseline_fs_hz=baseline_fs,
-                               notes=list(rec.notes))
+                               baseline=baseline, baseline_fs_hz=baseline_fs, notes=list(rec.notes),
+                               speed_source=source)
     except InputError as exc:   # name the file: the signal checks do not know it
         raise type(exc)(f"{path}: {exc}") from None
+
+
+def _read_rated(path: Path, fs_hz: float | None, column: str | int | None, option: str):
+    """The recording of ``path``, refused when its sampling rate is unknown (give ``option``)."""
+    rec = read_recording(path, fs_hz=fs_hz, column=column)
+    if rec.fs_hz is None:
+        raise InputError(f"{path}: the sampling rate is unknown; give it with {option}")
+    return rec
+
+
+def _order_tracked(rec, path: Path, fs_hz: float | None, tacho: str | int, pulses_per_rev: int,
+                   shaft_hz: float | None = None) -> TrackedSignal:
+    """``rec`` resampled to uniform shaft angle with the pulses of the file's ``tacho`` channel."""
+    pulses = read_recording(path, fs_hz=fs_hz, column=tacho).signal
+    if pulses.size != rec.signal.size:
+        raise InputError(f"{path}: the tacho channel {tacho!r} has {pulses.size} samples, the "
+                         f"signal {rec.signal.size}; give a tacho recorded with the signal")
+    try:
+        return angular_resample(rec.signal, rec.fs_hz, pulse_times(pulses, rec.fs_hz), pulses_per_rev,
+                                shaft_hz=shaft_hz)
+    except InputError as exc:
+        raise InputError(f"{path}: {exc}") from None
 
 
 def sidecar_metadata(path: Path) -> dict:

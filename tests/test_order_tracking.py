@@ -1,0 +1,134 @@
+"""Order tracking: tacho pulse times, angular resampling, and `diagnose --tacho` end to end."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from scipy.signal import periodogram
+
+from ballpass.cli import diagnose_main
+from ballpass.diagnose.order_tracking import angular_resample, pulse_times
+from ballpass.errors import InputError
+from ballpass.simulate.catalogue import bearing_by_name
+from ballpass.simulate.kinematics import fault_orders
+
+FS = 12000.0
+
+
+def ramp_revolutions(duration_s: float, start_hz: float, end_hz: float, fs_hz: float = FS) -> np.ndarray:
+    """Shaft revolutions at every sample of a linear speed ramp."""
+    t = np.arange(0.0, duration_s, 1.0 / fs_hz)
+    return start_hz * t + 0.5 * (end_hz - start_hz) / duration_s * t**2
+
+
+def tacho_of(revolutions: np.ndarray, pulses_per_rev: int = 1, high=5.0, low=0.0) -> np.ndarray:
+    """A pulse train: ``high`` for the first tenth of each pulse period, else ``low``."""
+    return np.where(np.mod(revolutions * pulses_per_rev, 1.0) < 0.1, high, low)
+
+
+def edge_times(duration_s, start_hz, end_hz, pulses_per_rev):
+    """Exact times of the pulses' rising edges (revolutions k / ppr) on the ramp."""
+    slope = (end_hz - start_hz) / duration_s
+    k = np.arange(1, int((start_hz + 0.5 * slope * duration_s) * duration_s * pulses_per_rev))
+    revs = k / pulses_per_rev
+    return (-start_hz + np.sqrt(start_hz**2 + 2 * slope * revs)) / slope
+
+
+@pytest.mark.parametrize(("pulses_per_rev", "gain", "offset"), [(1, 1.0, 0.0), (4, 2e3, -7.0)])
+def test_pulse_times_are_the_rising_edges_whatever_the_level(pulses_per_rev, gain, offset):
+    rng = np.random.default_rng(1)
+    revs = ramp_revolutions(3.0, 10.0, 30.0)
+    tacho = gain * (tacho_of(revs, pulses_per_rev) + 0.05 * rng.standard_normal(revs.size)) + offset
+    found = pulse_times(tacho, FS)
+    exact = edge_times(3.0, 10.0, 30.0, pulses_per_rev)
+    assert found.size == exact.size
+    np.testing.assert_allclose(found, exact, atol=1.0 / FS)
+
+
+def test_angular_resampling_turns_a_swept_order_into_one_line():
+    revs = ramp_revolutions(4.0, 10.0, 30.0)
+    vibration = np.sin(2 * np.pi * 7.3 * revs)                # order 7.3 of a shaft sweeping 10-30 Hz
+    tracked = angular_resample(vibration, FS, pulse_times(tacho_of(revs), FS), 1)
+    assert tracked.shaft_hz == pytest.approx(20.0, rel=0.02)
+    per_revolution = 1.0 / np.diff(edge_times(4.0, 10.0, 30.0, 1))   # mean speed over each turn
+    assert tracked.speed_range_hz == pytest.approx((per_revolution.min(), per_revolution.max()), rel=1e-3)
+    f, power = periodogram(tracked.signal, FS, window="hann")
+    line = 7.3 * tracked.shaft_hz
+    near = np.abs(f - line) <= 1.0
+    assert abs(f[np.argmax(power)] - line) <= 0.5
+    assert power[near].sum() > 0.95 * power.sum()             # the sweep is gone: one sharp line
+    f_raw, power_raw = periodogram(vibration, FS, window="hann")
+    assert power_raw[np.abs(f_raw - line) <= 1.0].sum() < 0.2 * power_raw.sum()
+    fixed = angular_resample(vibration, FS, pulse_times(tacho_of(revs), FS), 1, shaft_hz=25.0)
+    assert fixed.shaft_hz == 25.0
+    assert fixed.signal.size == pytest.approx(tracked.signal.size * tracked.shaft_hz / 25.0, rel=1e-3)
+
+
+def test_tacho_problems_are_refused():
+    revs = ramp_revolutions(2.0, 20.0, 20.0)
+    with pytest.raises(InputError, match="flat"):
+        pulse_times(np.ones(1000), FS)
+    with pytest.raises(InputError, match="2 pulse"):
+        angular_resample(np.zeros(revs.size), FS, np.array([0.1, 0.2]), 1)
+    pulses = pulse_times(tacho_of(revs), FS)
+    with pytest.raises(InputError, match="missed or doubled"):
+        angular_resample(np.zeros(revs.size), FS, np.delete(pulses, 10), 1)
+    with pytest.raises(InputError, match="positive integer"):
+        angular_resample(np.zeros(revs.size), FS, pulses, 0)
+
+
+@pytest.fixture(scope="module")
+def ramp_csv(tmp_path_factory):
+    """An outer-race fault on a 6205 during a 20 -> 30 Hz run-up: time, accel and tacho columns."""
+    rng = np.random.default_rng(0)
+    revs = ramp_revolutions(6.0, 20.0, 30.0)
+    t = np.arange(revs.size) / FS
+    impacts = np.interp(np.arange(1, int(revs[-1] * fault_orders(bearing_by_name("6205")).bpfo))
+                        / fault_orders(bearing_by_name("6205")).bpfo, revs, t)
+    x = np.zeros(revs.size)
+    x[np.minimum(np.rint(impacts * FS).astype(int), revs.size - 1)] = 1.0
+    tau = np.arange(0.0, 0.01, 1 / FS)
+    x = np.convolve(x, np.exp(-2 * np.pi * 0.05 * 3000 * tau) * np.sin(2 * np.pi * 3000 * tau))[: revs.size]
+    x += 0.2 * x.std() * rng.standard_normal(revs.size)
+    path = tmp_path_factory.mktemp("ramp") / "runup.csv"
+    np.savetxt(path, np.column_stack([t, x, tacho_of(revs)]), delimiter=",", header="time,accel,tacho",
+               comments="")
+    return path
+
+
+@pytest.mark.xdist_group("model")
+def test_a_run_up_is_diagnosed_with_its_tacho_and_not_without(ramp_csv, small_model_file, capsys):
+    common = [str(ramp_csv), "--bearing", "6205", "--column", "accel", "--model", str(small_model_file),
+              "--json"]
+    assert diagnose_main([*common, "--tacho", "tacho"]) == 0
+    tracked = json.loads(capsys.readouterr().out)
+    assert tracked["verdict"] == "outer"
+    assert tracked["shaft_hz"] == pytest.approx(25.0, rel=0.02)
+    assert "order-tracked" in tracked["shaft_source"]
+    assert diagnose_main([*common, "--rpm", "1500"]) == 0
+    smeared = json.loads(capsys.readouterr().out)
+    assert smeared["verdict"] != "outer"
+    outer = {e["family"]: e["prominence_db"] for e in tracked["evidence"]}["outer"]
+    assert outer > {e["family"]: e["prominence_db"] for e in smeared["evidence"]}["outer"] + 20
+
+
+def test_tacho_and_rpm_together_are_a_usage_error(ramp_csv, capsys):
+    assert diagnose_main([str(ramp_csv), "--bearing", "6205", "--tacho", "tacho", "--rpm", "1500"]) == 2
+    assert "not allowed with argument --tacho" in capsys.readouterr().err
+
+
+@pytest.mark.xdist_group("model")
+def test_a_baseline_is_order_tracked_to_the_recordings_speed(ramp_csv, small_model_file, capsys):
+    """The run-up against itself as baseline: nothing changed, so the fault call is uncertain."""
+    assert diagnose_main([str(ramp_csv), "--bearing", "6205", "--column", "accel", "--tacho", "tacho",
+                          "--baseline", str(ramp_csv), "--model", str(small_model_file), "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["verdict"] == "uncertain" and result["baseline"]["novelty"] == 0.0
+
+
+def test_a_missing_tacho_column_names_the_file(ramp_csv, capsys):
+    assert diagnose_main([str(ramp_csv), "--bearing", "6205", "--column", "accel", "--tacho", "rpm"]) == 2
+    err = capsys.readouterr().err
+    assert str(ramp_csv) in err and "no column 'rpm'" in err and "Traceback" not in err
