@@ -27,6 +27,7 @@ or whose features changed.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -409,10 +410,15 @@ def diagnose_file(path: Path, model: BearingDiagnosisModel, *, geometry: Bearing
 
 
 def _read_rated(path: Path, fs_hz: float | None, column: str | int | None, option: str):
-    """The recording of ``path``, refused when its sampling rate is unknown (give ``option``)."""
+    """The recording of ``path`` with its rate (else the rate ``ballpass simulate`` wrote in the
+    JSON beside it), refused when neither gives one (give ``option``)."""
     rec = read_recording(path, fs_hz=fs_hz, column=column)
     if rec.fs_hz is None:
-        raise InputError(f"{path}: the sampling rate is unknown; give it with {option}")
+        written = sidecar_metadata(path).get("fs_hz")
+        if not isinstance(written, int | float) or not math.isfinite(written) or written <= 0:
+            raise InputError(f"{path}: the sampling rate is unknown; give it with {option}")
+        note = f"fs {written:g} Hz from {path.with_suffix('.json').name}"
+        rec = dataclasses.replace(rec, fs_hz=float(written), notes=(*rec.notes, note))
     return rec
 
 

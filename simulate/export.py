@@ -1,4 +1,4 @@
-"""Write a simulated record as CSV (plus a JSON of its parameters and an optional PNG)."""
+"""Write a simulated record as CSV, .npy or WAV (plus a JSON of its parameters and an optional PNG)."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+from scipy.io import wavfile
 
 from .. import __version__
 from ..errors import InputError
@@ -35,11 +36,30 @@ def case_from_args(args: argparse.Namespace, geometry: BearingGeometry) -> Beari
     return BearingCase(geometry, args.rpm / 60.0, args.load, defect, initial_phase_rad=phase)
 
 
-def write_csv(path: Path, time_s: np.ndarray, signal: np.ndarray, column: str) -> None:
-    """``time_s,<column>`` rows of one record, written atomically."""
+RECORD_SUFFIXES = (".csv", ".txt", ".npy", ".wav")
+"""Formats ``ballpass simulate --out`` writes, by extension (the ones ``diagnose`` reads)."""
+
+
+def check_record_suffix(path: Path) -> None:
+    """Refuse an ``--out`` name whose extension is not a format written here."""
+    if path.suffix.lower() not in RECORD_SUFFIXES:
+        raise InputError(f"{path}: --out must end in {', '.join(RECORD_SUFFIXES)} (the format is "
+                         "chosen by the extension)")
+
+
+def write_record(path: Path, time_s: np.ndarray, signal: np.ndarray, column: str, fs_hz: float) -> None:
+    """One record, written atomically: CSV/TXT ``time_s,<column>`` rows, a float64 ``.npy`` of
+    the signal, or a 32-bit float WAV at ``fs_hz`` (the JSON beside either gives the rate too)."""
+    suffix = path.suffix.lower()
     with atomic_path(path) as tmp:
-        np.savetxt(tmp, np.column_stack([time_s, signal]), delimiter=",",
-                   header=f"time_s,{column}", comments="", fmt="%.9g")
+        if suffix == ".npy":
+            with open(tmp, "wb") as handle:
+                np.save(handle, np.asarray(signal, dtype=np.float64))
+        elif suffix == ".wav":
+            wavfile.write(tmp, round(fs_hz), np.asarray(signal, dtype=np.float32))
+        else:
+            np.savetxt(tmp, np.column_stack([time_s, signal]), delimiter=",",
+                       header=f"time_s,{column}", comments="", fmt="%.9g")
 
 
 def _parse_levels(text: str, what: str) -> tuple[float, ...]:
@@ -146,6 +166,7 @@ def plot_signal(path: Path, time_s: np.ndarray, signal: np.ndarray, unit: str,
 def write_simulation(args: argparse.Namespace, geometry: BearingGeometry) -> int:
     """Run ``ballpass simulate``: simulate, write CSV + JSON (+ PNG), print a summary."""
     out: Path = args.out
+    check_record_suffix(out)
     sidecar = out.with_suffix(".json")
     for path in [out, sidecar] + ([args.plot] if args.plot else []):
         check_new_file(path, args.force)
@@ -160,7 +181,7 @@ def write_simulation(args: argparse.Namespace, geometry: BearingGeometry) -> int
         signal, unit, model = sim.acceleration_m_s2[0], "m/s^2", f"2dof ({sim.engine} engine)"
         extra = {"model": "2dof", "engine": sim.engine}
     time_s = DEFAULT_TRANSIENT_S + np.arange(len(signal)) / args.fs
-    write_csv(out, time_s, signal, UNIT_COLUMNS[unit])
+    write_record(out, time_s, signal, UNIT_COLUMNS[unit], args.fs)
     meta = {**describe_case(case, args.fs, len(signal)), **extra, "units": unit}
     with atomic_path(sidecar) as tmp:
         tmp.write_text(json.dumps(meta, indent=2, default=str) + "\n")

@@ -76,3 +76,31 @@ def test_simulate_geometric_depth_is_recorded(tmp_path):
 
 def test_simulate_into_missing_folder_is_refused(tmp_path):
     assert main(["simulate", "--out", str(tmp_path / "no" / "x.csv")]) == 2
+
+
+def test_simulate_writes_the_format_its_extension_names(tmp_path):
+    """.csv, .npy and .wav hold the same samples; diagnose's reader takes each, the rate from the
+    file or (.npy) the JSON beside it; other extensions are refused before any work."""
+    from ballpass.diagnose.diagnosis import _read_rated
+
+    signals = {}
+    for suffix in (".csv", ".npy", ".wav"):
+        out = tmp_path / f"sig_{suffix[1:]}{suffix}"      # each its own JSON beside it
+        assert main(["simulate", "--fault", "outer", "--duration", "0.2", "--fs", "12000", "--seed", "2",
+                     "--out", str(out)]) == 0
+        rec = _read_rated(out, None, None, "--fs HZ")
+        assert rec.fs_hz == pytest.approx(12000, rel=1e-8)         # CSV: from the 9-digit time column
+        assert rec.format == {".csv": "text"}.get(suffix, suffix[1:])
+        signals[suffix] = rec.signal
+    scale = np.abs(signals[".npy"]).max()
+    np.testing.assert_allclose(signals[".csv"], signals[".npy"], rtol=1e-8, atol=1e-9 * scale)   # 9 digits
+    np.testing.assert_allclose(signals[".wav"], signals[".npy"], rtol=1e-6, atol=1e-6 * scale)   # float32
+    result = run("simulate", "--out", str(tmp_path / "x.mat"))
+    assert result.returncode == 2 and "--out must end in .csv, .txt, .npy, .wav" in result.stderr
+    assert not (tmp_path / "x.mat").exists() and not (tmp_path / "x.json").exists()
+
+
+def test_a_closed_pipe_ends_quietly():
+    result = subprocess.run("ballpass frequencies --bearing 6205 --rpm 1797 --json | true", shell=True,
+                            capture_output=True, text=True)
+    assert "Traceback" not in result.stderr
