@@ -1,8 +1,9 @@
 """Read a recording file into one clean signal: a 1-D float64 array and its sampling rate.
 
 :func:`read_recording` is the one entry point. The format comes from the file's first bytes
-(the extension only breaks ties): NumPy ``.npy``, MATLAB ``.mat`` (v4-v7; v7.3 with h5py),
-WAV, and otherwise a text table (see :mod:`ballpass.diagnose.text_tables`). Every problem with
+(the extension only breaks ties): NumPy ``.npy``, MATLAB ``.mat`` (v4-v7; v7.3 with h5py), NI
+``.tdms`` (with npTDMS), WAV, and otherwise a text table (see
+:mod:`ballpass.diagnose.text_tables`). Every problem with
 the file raises :class:`~ballpass.errors.InputError` with a one-line message naming the problem
 and the fix; how the file was interpreted (where the rate came from, which column was read,
 the encoding) is recorded in :attr:`Recording.notes`.
@@ -10,6 +11,7 @@ the encoding) is recorded in :attr:`Recording.notes`.
 
 from __future__ import annotations
 
+import logging
 import math
 import numbers
 import stat
@@ -30,7 +32,7 @@ MAX_TEXT_BYTES = 1 << 30
 """Default largest text file accepted (1 GiB)."""
 
 _TEXT_SUFFIXES = frozenset({"", ".csv", ".txt", ".tsv", ".tab", ".dat", ".asc"})
-_FORMAT_SUFFIXES = {"npy": ".npy", "mat": ".mat", "wav": ".wav"}
+_FORMAT_SUFFIXES = {"npy": ".npy", "mat": ".mat", "wav": ".wav", "tdms": ".tdms"}
 _FOREIGN_MAGIC = ((b"PK\x03\x04", "a zip archive (.npz, .xlsx, ...)"), (b"\x1f\x8b", "gzip-compressed"),
                   (b"\x89HDF\r\n\x1a\n", "an HDF5 file"), (b"\xd0\xcf\x11\xe0", "an old Excel/Office file"),
                   (b"fLaC", "FLAC audio"), (b"OggS", "Ogg audio"))
@@ -57,7 +59,7 @@ class Recording:
         The path read.
     column : str
         The column, variable or channel read.
-    format : {"text", "npy", "mat", "wav"}
+    format : {"text", "npy", "mat", "wav", "tdms"}
         The format the file was read as.
     notes : tuple of str
         How the file was interpreted, one sentence each (rate origin, column choice, encoding...).
@@ -88,8 +90,9 @@ def read_recording(path: str | Path, *, fs_hz: float | None = None, column: str 
         Sampling rate, Hz. Overrides the file's (a disagreement is noted); needed when the file has none.
     column : str or int, optional
         Which signal: a column name or 0-based index (text), a variable name, ``"name:channel"`` or a
-        channel index (.mat), a channel index (.npy 2-D, .wav). Default: the first signal column or
-        channel (noted when there are several); in .mat the ``*_DE_time`` variable or the only numeric one.
+        channel index (.mat), ``"group/channel"`` (.tdms), a channel index (.npy 2-D, .wav). Default:
+        the first signal column or channel (noted when there are several); in .mat and .tdms the
+        ``*_DE_time`` variable, the only numeric one, or the one named as vibration/acceleration.
     max_samples : int
         Largest number of samples accepted; a longer file is refused before it is loaded.
     max_text_bytes : int
@@ -115,6 +118,8 @@ def read_recording(path: str | Path, *, fs_hz: float | None = None, column: str 
         found = _read_wav(path, column, max_samples)
     elif kind == "mat":
         found = _read_mat(path, column, max_samples)
+    elif kind == "tdms":
+        found = _read_tdms(path, column, max_samples)
     else:
         found = read_text_table(path, column=column, fs_given=fs_hz is not None, max_samples=max_samples,
                                 max_bytes=max_text_bytes)
@@ -144,7 +149,7 @@ def _head(path: Path) -> bytes:
 
 
 def _detect_format(path: Path, head: bytes) -> tuple[str, list[str]]:
-    """"npy", "wav", "mat" or "text", from the first bytes, then the extension."""
+    """"npy", "wav", "mat", "tdms" or "text", from the first bytes, then the extension."""
     suffix = path.suffix.lower()
     if head.startswith(b"\x93NUMPY"):
         kind = "npy"
@@ -152,6 +157,8 @@ def _detect_format(path: Path, head: bytes) -> tuple[str, list[str]]:
         kind = "wav"
     elif head.startswith(b"MATLAB") or suffix == ".mat":
         kind = "mat"
+    elif head.startswith(b"TDSm"):
+        kind = "tdms"
     else:
         foreign = next((what for magic, what in _FOREIGN_MAGIC if head.startswith(magic)), None)
         if foreign:
@@ -394,6 +401,56 @@ def _h5_class(dataset) -> str:
         return "other"
     stored = dataset.attrs.get("MATLAB_class", b"double")
     return stored.decode() if isinstance(stored, bytes) else str(stored)
+
+
+def _read_tdms(path: Path, column: str | int | None, max_samples: int) -> FileSignal:
+    """An NI TDMS file (LabVIEW, DAQ software), read with npTDMS: channels named ``group/channel``,
+    chosen as in .mat files; the rate from the channel's ``wf_increment``."""
+    try:
+        from nptdms import TdmsFile
+    except ImportError:
+        raise InputError(f"{path} is a TDMS file; pip install npTDMS to read it, or export the "
+                         "signal to CSV") from None
+    logging.getLogger("nptdms").setLevel(logging.ERROR)   # its warnings are told as InputError
+    try:
+        tdms = TdmsFile.read_metadata(path)
+        channels = {f"{group.name}/{channel.name}": channel
+                    for group in tdms.groups() for channel in group.channels()}
+    except Exception as exc:
+        channels, problem = {}, str(exc)
+    else:
+        problem = "no channels: empty or cut short"
+    if not channels:
+        raise InputError(f"cannot read {path} as a TDMS file ({problem}); export it again from the "
+                         "acquisition software")
+    entries = [(name, (len(channel),), _tdms_class(channel)) for name, channel in channels.items()]
+    candidates = {name: shape for name, shape, cls in entries if cls in _MAT_NUMERIC and shape[0] > 1}
+    name, _, notes = _choose_variable(path, candidates, column, entries)      # channels are 1-D
+    if candidates[name][0] > max_samples:
+        raise InputError(f"{path}: {name} holds {candidates[name][0]} samples, above the limit of "
+                         f"{max_samples}; cut a shorter record")
+    group, _, channel = name.partition("/")
+    try:
+        with TdmsFile.open(path) as opened:
+            signal = np.asarray(opened[group][channel][:], dtype=np.float64)
+    except Exception as exc:
+        raise InputError(f"cannot read the channel {name} of {path} ({exc}); export it again") from None
+    _refuse_nonfinite(path, signal)
+    step = channels[name].properties.get("wf_increment")
+    fs_hz = None
+    if isinstance(step, numbers.Real) and step > 0:
+        fs_hz = 1.0 / float(step)
+        notes.append(f"fs {fs_hz:.6g} Hz from the channel's wf_increment")
+    return FileSignal(signal, name, fs_hz, tuple(notes))
+
+
+def _tdms_class(channel) -> str:
+    """The MATLAB-style class name of a TDMS channel's data ("other" when it is not numbers)."""
+    try:
+        dtype = np.dtype(channel.dtype)
+    except TypeError:
+        return "other"
+    return {"f": "double", "i": "int32", "u": "uint32"}.get(dtype.kind, "other")
 
 
 def _choose_variable(path: Path, candidates: dict[str, tuple], column: str | int | None, entries):

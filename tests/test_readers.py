@@ -552,3 +552,26 @@ def test_mat_v73_read_with_h5py_when_installed(tmp_path):
     rec = read_recording(path)
     np.testing.assert_array_equal(rec.signal, x)
     assert rec.column == "bearing.gs" and rec.fs_hz == 48828
+
+
+# ----------------------------------------------------------------------------- NI TDMS
+
+def test_tdms_channels_by_group_and_name_with_the_rate_of_the_channel(tmp_path):
+    nptdms = pytest.importorskip("nptdms")
+    accel, tacho = RNG.standard_normal(2000), (RNG.random(2000) > 0.9).astype(float)
+    path = tmp_path / "run.tdms"
+    with nptdms.TdmsWriter(path) as writer:
+        writer.write_segment([
+            nptdms.ChannelObject("Rig", "Accel DE", accel, properties={"wf_increment": 1 / 25600}),
+            nptdms.ChannelObject("Rig", "Tacho", tacho, properties={"wf_increment": 1 / 25600}),
+            nptdms.ChannelObject("Rig", "Operator", np.array(["ann"]))])
+    rec = read_recording(path)
+    np.testing.assert_array_equal(rec.signal, accel)
+    assert rec.format == "tdms" and rec.column == "Rig/Accel DE" and rec.fs_hz == pytest.approx(25600)
+    assert any("named as vibration" in note for note in rec.notes)
+    np.testing.assert_array_equal(read_recording(path, column="Rig/Tacho").signal, tacho)
+    assert "Rig/Tacho (2000,)" in refused(path, "no variable 'Rig/Speed'", column="Rig/Speed")
+    (tmp_path / "named.csv").write_bytes(path.read_bytes())    # found by content, not extension
+    assert read_recording(tmp_path / "named.csv").format == "tdms"
+    (tmp_path / "cut.tdms").write_bytes(path.read_bytes()[:40])
+    refused(tmp_path / "cut.tdms", "cannot read .* as a TDMS file")
