@@ -18,7 +18,7 @@ from pathlib import Path
 from . import __version__
 from .errors import InputError
 from .fileio import check_new_file
-from .simulate.catalogue import CATALOGUE, GEOMETRY_HELP, bearing_by_name, parse_geometry
+from .simulate.catalogue import ALIASES, CATALOGUE, GEOMETRY_HELP, bearing_by_name, parse_geometry
 from .simulate.geometry import BearingGeometry
 from .simulate.kinematics import fault_frequencies
 
@@ -39,7 +39,8 @@ def add_bearing_options(parser: argparse.ArgumentParser, default: str | None = "
     """``--bearing NAME`` or ``--geometry balls=..,d=..,D=..,angle=..``."""
     group = parser.add_mutually_exclusive_group()
     group.add_argument("--bearing", default=None,
-                       help=f"catalogue bearing ({', '.join(CATALOGUE)}); default {default}")
+                       help=f"catalogue bearing ({', '.join(CATALOGUE)}) or test rig ({', '.join(ALIASES)})"
+                            + (f"; default {default}" if default else ""))
     group.add_argument("--geometry", default=None, help=f"any geometry: {GEOMETRY_HELP}")
     parser.set_defaults(default_bearing=default)
 
