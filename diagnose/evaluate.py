@@ -23,12 +23,15 @@ import numpy as np
 import pandas as pd
 
 from ..errors import InputError
+from ..simulate.catalogue import bearing_by_name
 from ..simulate.geometry import BearingGeometry
 from .diagnosis import SpeedUnreadable
 from .verdict import UNCERTAIN, Diagnosis
 
-REQUIRED_COLUMNS = ("file", "fs_hz", "rpm", "fault", "size_mm", "balls", "ball_diameter_mm",
-                    "pitch_diameter_mm", "contact_angle_deg")
+GEOMETRY_COLUMNS = ("balls", "ball_diameter_mm", "pitch_diameter_mm", "contact_angle_deg")
+REQUIRED_COLUMNS = ("file", "fs_hz", "rpm", "fault", "size_mm", *GEOMETRY_COLUMNS)
+"""Columns of a manifest; without the geometry columns a ``bearing`` column naming catalogue
+bearings (or test rigs) stands in for them."""
 POSITIVE_COLUMNS = ("fs_hz", "rpm", "balls", "ball_diameter_mm", "pitch_diameter_mm")
 """Manifest columns that must hold a finite number > 0."""
 FAULT_TYPES = ("healthy", "outer", "inner", "ball")
@@ -89,10 +92,13 @@ def read_manifest(path: Path) -> pd.DataFrame:
         reason = " ".join(str(exc).split())
         raise InputError(f"manifest {path} is not a readable CSV ({reason}); save it as UTF-8 "
                          "CSV with a header line") from None
-    missing = [c for c in REQUIRED_COLUMNS if c not in table.columns]
+    by_name = "bearing" in table.columns and not any(c in table.columns for c in GEOMETRY_COLUMNS)
+    needed = [c for c in REQUIRED_COLUMNS if not (by_name and c in GEOMETRY_COLUMNS)]
+    missing = [c for c in needed if c not in table.columns]
     if missing:
         raise InputError(f"manifest {path} lacks the columns {', '.join(missing)}; it needs "
-                         f"{', '.join(REQUIRED_COLUMNS)}")
+                         f"{', '.join(REQUIRED_COLUMNS)} (or, for the geometry, a bearing column "
+                         "naming catalogue bearings)")
     if table.empty:
         raise InputError(f"manifest {path} lists no recordings; add one line per file")
     table = table.copy()
@@ -134,7 +140,8 @@ def _check_cells(path: Path, table: pd.DataFrame) -> None:
         index = int(np.argmax(bad.to_numpy()))
         refuse(index, f"fault {table['fault'].iloc[index]!r} is not one of {', '.join(FAULT_TYPES)}")
     optional = [c for c in ("baseline_fs_hz",) if c in table]
-    for column in (*POSITIVE_COLUMNS, "size_mm", "contact_angle_deg", *optional):
+    present = [c for c in (*POSITIVE_COLUMNS, "size_mm", "contact_angle_deg") if c in table]
+    for column in (*present, *optional):
         raw = table[column]
         values = pd.to_numeric(raw, errors="coerce").astype(float)
         if column in POSITIVE_COLUMNS:
@@ -156,11 +163,15 @@ def _check_cells(path: Path, table: pd.DataFrame) -> None:
         try:
             geometry_of(row)
         except InputError as exc:
-            refuse(index, f"{exc} (balls, ball_diameter_mm, pitch_diameter_mm, contact_angle_deg)")
+            columns = ", ".join(GEOMETRY_COLUMNS) if "balls" in row else "bearing"
+            refuse(index, f"{exc} ({columns})")
 
 
 def geometry_of(row: pd.Series) -> BearingGeometry:
-    """The bearing geometry of a manifest row (mm, degrees in the manifest)."""
+    """The bearing geometry of a manifest row (mm, degrees in the manifest), or the catalogue
+    bearing its ``bearing`` column names when the manifest has no geometry columns."""
+    if "balls" not in row:
+        return bearing_by_name(str(row["bearing"]))
     balls = float(row["balls"])
     return BearingGeometry(
         n_balls=int(balls) if balls.is_integer() else balls,

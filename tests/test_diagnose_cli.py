@@ -158,3 +158,16 @@ def test_evaluate_on_a_simulated_manifest(tmp_path, small_model_file, capsys):
     table.assign(baseline=["", "gone.csv", "", ""]).to_csv(tmp_path / "bad.csv", index=False)
     assert main(["evaluate", "--manifest", str(tmp_path / "bad.csv")]) == 2
     assert "baseline column" in capsys.readouterr().err
+    # a bearing column instead of the geometry columns gives the same evaluation
+    geometry = ["balls", "ball_diameter_mm", "pitch_diameter_mm", "contact_angle_deg"]
+    named = pd.DataFrame(rows).drop(columns=geometry).assign(bearing="SKF 6205-2RS JEM")
+    named.to_csv(tmp_path / "named.csv", index=False)
+    assert main(["evaluate", "--manifest", str(tmp_path / "named.csv"), "--model",
+                 str(small_model_file), "--json"]) == 0
+    assert [r["verdict"] for r in json.loads(capsys.readouterr().out)["records"]] == verdicts
+    named.assign(bearing=["6205", "6205", "6999", "6205"]).to_csv(tmp_path / "unknown.csv", index=False)
+    assert main(["evaluate", "--manifest", str(tmp_path / "unknown.csv")]) == 2
+    assert "line 4: unknown bearing '6999'" in capsys.readouterr().err
+    pd.DataFrame(rows).drop(columns=geometry).to_csv(tmp_path / "neither.csv", index=False)
+    assert main(["evaluate", "--manifest", str(tmp_path / "neither.csv")]) == 2
+    assert "lacks the columns balls" in capsys.readouterr().err
