@@ -175,10 +175,15 @@ def _rpm_value(text: str) -> float | str:
     return "auto" if text.strip().lower() == "auto" else positive_float(text)
 
 
+ALL_COLUMNS = "all"
+"""``--column all``: diagnose every signal column or channel of each file."""
+
+
 def _cmd_diagnose(args: argparse.Namespace) -> int:
     from .diagnose.diagnosis import diagnose_file, geometry_from_metadata, sidecar_metadata
 
-    if args.plot and len(args.files) > 1:
+    every_column = str(args.column).strip().lower() == ALL_COLUMNS
+    if args.plot and (len(args.files) > 1 or every_column):
         raise InputError("--plot takes one recording at a time")
     if args.plot:
         check_new_file(args.plot, args.force)
@@ -187,6 +192,7 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
     # once a recording passes the cheap checks
     model = _model_from_args(args) if args.model else None
     failed = 0
+    several = len(args.files) > 1 or every_column
     for path in args.files:
         meta = sidecar_metadata(path)
         geometry = given or geometry_from_metadata(meta)
@@ -198,25 +204,47 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
             if geometry is None:
                 raise InputError(f"{path}: give the bearing with --bearing NAME or --geometry "
                                  f"{GEOMETRY_HELP}")
-            if model is None:
-                model = _model_from_args(args)
-            result = diagnose_file(path, model, geometry=geometry, rpm=rpm, fs_hz=args.fs,
-                                   column=args.column, baseline_path=args.baseline,
-                                   baseline_fs_hz=args.baseline_fs, tacho=args.tacho,
-                                   pulses_per_rev=args.ppr)
+            columns = _signal_columns(path, args) if every_column else [args.column]
         except InputError as exc:
-            if len(args.files) == 1:
+            if not several:
                 raise
             print(f"error: {exc}", file=sys.stderr)   # one bad file does not stop the others
             failed += 1
             continue
-        print(json.dumps(result.to_dict(), sort_keys=True) if args.json else result.to_text(),
-              flush=True)
-        if args.plot:
-            from .diagnose.diagnosis_plot import plot_diagnosis
+        for column in columns:
+            try:
+                if model is None:
+                    model = _model_from_args(args)
+                result = diagnose_file(path, model, geometry=geometry, rpm=rpm, fs_hz=args.fs,
+                                       column=column, baseline_path=args.baseline,
+                                       baseline_fs_hz=args.baseline_fs, tacho=args.tacho,
+                                       pulses_per_rev=args.ppr)
+            except InputError as exc:
+                if not several:
+                    raise
+                print(f"error: {exc}" + (f" (column {column})" if every_column else ""), file=sys.stderr)
+                failed += 1
+                continue
+            if every_column:
+                result.source = f"{path} [{column}]"
+            print(json.dumps(result.to_dict(), sort_keys=True) if args.json else result.to_text(),
+                  flush=True)
+            if args.plot:
+                from .diagnose.diagnosis_plot import plot_diagnosis
 
-            plot_diagnosis(result, args.plot)
+                plot_diagnosis(result, args.plot)
     return EXIT_BAD_INPUT if failed else EXIT_OK
+
+
+def _signal_columns(path: Path, args: argparse.Namespace) -> list[str]:
+    """Every signal column or channel of ``path`` (``--column all``), the tacho's left out."""
+    from .diagnose.readers import read_recording
+
+    rec = read_recording(path, fs_hz=args.fs)
+    columns = [c for c in (rec.channels or (rec.column,)) if c != args.tacho]
+    if not columns:
+        raise InputError(f"{path} holds no signal column besides the tacho {args.tacho!r}")
+    return columns
 
 
 def _add_diagnose(sub) -> None:
@@ -232,7 +260,8 @@ def _add_diagnose(sub) -> None:
                             "is read from it and a varying-speed record is order-tracked")
     p.add_argument("--ppr", type=positive_int, default=1, help="tacho pulses per revolution (1)")
     add_bearing_options(p, default=None)
-    p.add_argument("--column", default=None, help="column name or 0-based index to read")
+    p.add_argument("--column", default=None,
+                   help="column name or 0-based index to read; 'all': every signal column or channel")
     p.add_argument("--model", type=Path, default=None,
                    help="a .skops model from `ballpass train` (default: the shipped model)")
     p.add_argument("--baseline", type=Path, default=None,

@@ -63,6 +63,8 @@ class Recording:
         The format the file was read as.
     notes : tuple of str
         How the file was interpreted, one sentence each (rate origin, column choice, encoding...).
+    channels : tuple of str
+        Every signal the file holds, as ``column`` values (empty: only the one read).
     """
 
     signal: np.ndarray
@@ -71,6 +73,7 @@ class Recording:
     column: str
     format: str
     notes: tuple[str, ...] = ()
+    channels: tuple[str, ...] = ()
 
     @property
     def duration_s(self) -> float | None:
@@ -124,7 +127,8 @@ def read_recording(path: str | Path, *, fs_hz: float | None = None, column: str 
         found = read_text_table(path, column=column, fs_given=fs_hz is not None, max_samples=max_samples,
                                 max_bytes=max_text_bytes)
     fs, fs_notes = _resolve_fs(path, fs_hz, found.fs_hz)
-    return Recording(found.signal, fs, str(path), found.column, kind, (*notes, *found.notes, *fs_notes))
+    return Recording(found.signal, fs, str(path), found.column, kind, (*notes, *found.notes, *fs_notes),
+                     found.channels)
 
 
 # ----------------------------------------------------------------------------- file and format
@@ -217,6 +221,15 @@ def _pick_channel(path: Path, array: np.ndarray, column: str | int | None, max_s
     return np.array(channel, dtype=np.float64), str(index), notes
 
 
+def _channel_names(array, *, frames: bool = False) -> tuple[str, ...]:
+    """The channel indices of a 1-D or 2-D array as ``--column`` values (as :func:`_pick_channel`)."""
+    shape = array.shape if frames else np.squeeze(array).shape
+    if len(shape) != 2:
+        return ("0",)
+    channels = shape[1] if frames else min(shape)
+    return tuple(str(i) for i in range(channels))
+
+
 def _channel_index(column: str | int) -> int | None:
     if isinstance(column, str):
         return int(column) if column.strip().isdigit() else None
@@ -259,7 +272,7 @@ def _read_npy(path: Path, column: str | int | None, max_samples: int) -> FileSig
         raise InputError(f"{path} holds an empty array (shape {array.shape}); save the recorded samples")
     signal, channel, notes = _pick_channel(path, array, column, max_samples)
     _refuse_nonfinite(path, signal)
-    return FileSignal(signal, channel, None, tuple(notes))
+    return FileSignal(signal, channel, None, tuple(notes), _channel_names(array))
 
 
 def _read_wav(path: Path, column: str | int | None, max_samples: int) -> FileSignal:
@@ -288,7 +301,7 @@ def _read_wav(path: Path, column: str | int | None, max_samples: int) -> FileSig
         notes.append(f"{bits}-bit PCM scaled to full scale = 1 (relative units)")
     _refuse_nonfinite(path, signal)
     notes.append(f"fs {fs} Hz from the WAV header")
-    return FileSignal(signal, channel, float(fs), tuple(notes))
+    return FileSignal(signal, channel, float(fs), tuple(notes), _channel_names(data, frames=True))
 
 
 def _read_mat(path: Path, column: str | int | None, max_samples: int) -> FileSignal:
@@ -318,7 +331,9 @@ def _read_mat(path: Path, column: str | int | None, max_samples: int) -> FileSig
     notes += channel_notes
     fs_hz = _mat_fs(path, entries, load, notes)
     label = name if np.squeeze(array).ndim == 1 else f"{name}:{index}"
-    return FileSignal(signal, label, fs_hz, tuple(notes))
+    channels = tuple(f"{var}:{i}" if min(shape) > 1 else var
+                     for var, shape in candidates.items() for i in range(min(shape)))
+    return FileSignal(signal, label, fs_hz, tuple(notes), channels)
 
 
 def _loadmat_variable(path: Path, name: str) -> np.ndarray:
@@ -441,7 +456,7 @@ def _read_tdms(path: Path, column: str | int | None, max_samples: int) -> FileSi
     if isinstance(step, numbers.Real) and step > 0:
         fs_hz = 1.0 / float(step)
         notes.append(f"fs {fs_hz:.6g} Hz from the channel's wf_increment")
-    return FileSignal(signal, name, fs_hz, tuple(notes))
+    return FileSignal(signal, name, fs_hz, tuple(notes), tuple(candidates))
 
 
 def _tdms_class(channel) -> str:

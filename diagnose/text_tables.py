@@ -53,12 +53,14 @@ _TIME_UNITS = ((re.compile(r"(?<![a-z])(ms|msec|millisec\w*)(?![a-z])"), 1e-3, "
 
 
 class FileSignal(NamedTuple):
-    """One signal read from a file: the samples, its column or channel, the rate the file gives, notes."""
+    """One signal read from a file: the samples, its column or channel, the rate the file gives,
+    notes, and every signal the file holds (as ``--column`` values; empty: just this one)."""
 
     signal: np.ndarray
     column: str
     fs_hz: float | None
     notes: tuple[str, ...]
+    channels: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -113,8 +115,8 @@ def read_text_table(path: Path, *, column: str | int | None, fs_given: bool, max
                                                               "as the signal"))
     chosen = _resolve_column(path, layout, names, column)
     time_col, scale, index_cols, role_notes = _column_roles(layout, numeric, names, chosen)
-    value, pick_notes = (chosen, []) if chosen is not None else _signal_column(names, numeric, time_col,
-                                                                              index_cols)
+    signals = [j for j in numeric if j != time_col and j not in index_cols]
+    value, pick_notes = (chosen, []) if chosen is not None else _signal_column(names, signals)
     usecols = [value] if time_col is None else [time_col, value]
     frame = _parse(path, layout, usecols, names, max_samples)
     values = frame[value].to_numpy(dtype=np.float64)
@@ -123,7 +125,7 @@ def read_text_table(path: Path, *, column: str | int | None, fs_given: bool, max
     if time_col is not None:
         fs_hz = _fs_from_time(path, layout, frame[time_col].to_numpy() * scale, names[time_col], fs_given,
                               notes)
-    return FileSignal(values, names[value], fs_hz, tuple(notes))
+    return FileSignal(values, names[value], fs_hz, tuple(notes), tuple(names[j] for j in signals))
 
 
 def _megabytes(n_bytes: int) -> str:
@@ -369,9 +371,8 @@ def _resolve_column(path: Path, layout: _Layout, names: list[str], column: str |
     return j
 
 
-def _signal_column(names: list[str], numeric: list[int], time_col: int | None, index_cols: set[int]):
-    """The first signal column, and a note when there are several."""
-    signals = [j for j in numeric if j != time_col and j not in index_cols]
+def _signal_column(names: list[str], signals: list[int]):
+    """The first of the signal columns, and a note when there are several."""
     if len(signals) == 1:
         return signals[0], []
     return signals[0], [f"{len(signals)} signal columns ({_listing([names[j] for j in signals])}): read "

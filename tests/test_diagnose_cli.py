@@ -171,3 +171,22 @@ def test_evaluate_on_a_simulated_manifest(tmp_path, small_model_file, capsys):
     pd.DataFrame(rows).drop(columns=geometry).to_csv(tmp_path / "neither.csv", index=False)
     assert main(["evaluate", "--manifest", str(tmp_path / "neither.csv")]) == 2
     assert "lacks the columns balls" in capsys.readouterr().err
+
+
+def test_column_all_diagnoses_every_channel(tmp_path, small_model_file, capsys):
+    """A two-channel file (a faulty and a sound bearing): one verdict per channel, labelled."""
+    path = tmp_path / "two.csv"
+    pd.DataFrame({"de": _signal("outer", 7), "fe": _signal("healthy", 8)}).to_csv(path, index=False)
+    argv = [str(path), "--fs", str(FS), "--bearing", "6205", "--rpm", "1797", "--column", "all",
+            "--model", str(small_model_file), "--json"]
+    assert diagnose_main(argv) == 0
+    results = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    assert [r["source"] for r in results] == [f"{path} [de]", f"{path} [fe]"]
+    assert results[0]["verdict"] == "outer" and results[1]["verdict"] != "outer"
+    npy = tmp_path / "two.npy"
+    np.save(npy, np.column_stack([_signal("outer", 7), _signal("healthy", 8)]))
+    assert diagnose_main([str(npy), *argv[1:]]) == 0
+    assert [json.loads(line)["source"] for line in capsys.readouterr().out.splitlines()] == [
+        f"{npy} [0]", f"{npy} [1]"]
+    assert diagnose_main([*argv, "--plot", str(tmp_path / "p.png")]) == 2
+    assert "--plot takes one recording" in capsys.readouterr().err
