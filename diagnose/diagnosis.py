@@ -10,19 +10,12 @@ the background. The call is reported as "uncertain" when
   stand out (:data:`~ballpass.diagnose.shaft_speed.MIN_SHAFT_LINES`); or
 - the probability is below :data:`MIN_CONFIDENCE` or the model's ``uncertain_below_`` (set on
   held-out simulated conditions), or fewer than two thirds of the windows agree; or
-- the envelope spectrum does not back it: a fault whose own lines (off the shaft orders) do
-  not reach :data:`EVIDENCE_DB`, or while another family stands higher with lines that the
-  called family's harmonics and sidebands do not explain; or "healthy" while some family's
-  lines reach it; or
-- "healthy" for a record more impulsive than the model's simulated healthy machines
-  (``healthy_peak_sk_``): impacts that fit no fault frequency (a fault whose lines are smeared,
-  looseness, rubbing) are not a sound bearing.
+- the envelope spectrum does not back it, or the record is more impulsive than a sound
+  bearing (:mod:`~ballpass.diagnose.verdict_checks`).
 
 With a baseline recording of the same machine in good condition, the verdict also weighs the
-change, in its fault lines and in the model's features (:mod:`~ballpass.diagnose.novelty`): a
-fault call whose lines were already as strong in the baseline, or whose features hardly
-changed, is demoted to "uncertain", and so is a "healthy" call whose fault lines grew markedly
-or whose features changed.
+change, in its fault lines and in the model's features (:mod:`~ballpass.diagnose.novelty`,
+:func:`~ballpass.diagnose.verdict_checks.weigh_baseline`).
 """
 
 from __future__ import annotations
@@ -38,21 +31,12 @@ from scipy.signal import resample_poly
 from ..errors import InputError
 from ..simulate.geometry import BearingGeometry
 from ..simulate.kinematics import fault_frequencies
-from .band_metrics import prominence_at
-from .fault_bands import (
-    FAULT_CLASS,
-    FAULT_FAMILIES,
-    LINE_FAMILIES,
-    sideband_orders,
-    unexplained_harmonics,
-)
-from .features import EnvelopeEvidence, FeatureOptions, envelope_evidence, extract_features
-from .model import HEALTHY_IMPULSIVENESS_QUANTILE, IMPULSIVENESS_COLUMN, BearingDiagnosisModel
-from .novelty import NOVEL_SHARE, Novelty, novelty
+from .features import envelope_evidence, extract_features
+from .model import IMPULSIVENESS_COLUMN, BearingDiagnosisModel
+from .novelty import novelty
 from .order_tracking import TrackedSignal, angular_resample, pulse_times
 from .preprocess import MIN_LINE_SPACING_BINS, rational_ratio
 from .readers import read_recording
-from .rules import DETECT_DB
 from .shaft_speed import (
     MIN_SHAFT_LINES,
     SHAFT_HARMONICS,
@@ -62,8 +46,8 @@ from .shaft_speed import (
 )
 from .signal_checks import WHITE_FLATNESS, check_signal, spectral_flatness
 from .verdict import UNCERTAIN, Diagnosis, LineEvidence
+from .verdict_checks import FAMILY_OF_FAULT, weigh_baseline, weigh_evidence, weigh_impulsiveness
 
-FAMILY_OF_FAULT = {"outer": "bpfo", "inner": "bpfi", "ball": "two_bsf"}
 MIN_WINDOW_AGREEMENT = 2 / 3
 """Below this share of windows agreeing with the verdict (a two-thirds majority), the call is
 "uncertain"."""
@@ -74,17 +58,10 @@ MAX_WINDOWS = 64
 """Windows analysed at most (spread evenly over a long recording)."""
 EVIDENCE_MAX_S = 30.0
 """Length of recording (s) whose envelope spectrum is reported as evidence."""
-EVIDENCE_DB = DETECT_DB
-"""Clean prominence (dB over the envelope background) a fault family must reach to count as
-evidence: the rule baseline's detection level, above the 99th percentile of noise."""
 SPEED_HINT_OFFSET = 0.005
 """Relative offset of the signal's shaft lines from the given speed worth a note (0.5 %)."""
 MAX_RPM = 100_000
 """Fastest shaft speed accepted, rpm (beyond any rolling-element bearing's rating)."""
-BASELINE_SAME_DB = 3.0
-"""A fault family within this many dB of the baseline has not changed."""
-BASELINE_GROWTH_DB = 10.0
-"""A fault family this many dB above the baseline has changed markedly."""
 
 
 class SpeedUnreadable(InputError):
@@ -178,107 +155,6 @@ def _evidence(signal: np.ndarray, fs_hz: float, shaft_hz: float,
     return ev, lines
 
 
-def _weigh_evidence(verdict: str, lines: list[LineEvidence], ev: EnvelopeEvidence) -> tuple[str, str | None]:
-    """The model's call checked against the envelope spectrum: a fault needs its own lines, off
-    the shaft harmonics, to stand out (at least :data:`EVIDENCE_DB`) and no other family's
-    lines that it cannot explain to stand higher; "healthy" needs no line to stand out."""
-    if verdict == "healthy":
-        strongest = max(lines, key=lambda e: e.prominence_db)
-        if strongest.prominence_db >= EVIDENCE_DB:
-            return UNCERTAIN, (f"the model sees no fault, but the {strongest.family} lines stand "
-                               f"{strongest.prominence_db:.1f} dB over the background")
-        return verdict, None
-    given = _prominence_given(verdict, ev)
-    own_db = given.pop(verdict)
-    if own_db is None:      # every harmonic on a shaft order: do they stand above the shaft comb?
-        own_db, comb_db = _against_shaft_comb(verdict, ev)
-        if own_db <= comb_db:
-            return UNCERTAIN, (f"every {verdict} harmonic falls on a shaft harmonic, and they stand no "
-                               f"higher than the other shaft harmonics ({own_db:.1f} vs {comb_db:.1f} dB)")
-    if own_db < EVIDENCE_DB:
-        return UNCERTAIN, (f"the {verdict} lines stand only {own_db:.1f} dB over the background off "
-                           f"the shaft harmonics (evidence needs {EVIDENCE_DB:.0f} dB)")
-    rivals = {family: db for family, db in given.items() if db is not None and db > own_db}
-    if rivals:
-        rival = max(rivals, key=rivals.get)
-        return UNCERTAIN, (f"the model says {verdict}, but {rival} lines that the {verdict} lines and "
-                           f"their sidebands do not explain stand higher ({rivals[rival]:.1f} vs "
-                           f"{own_db:.1f} dB)")
-    return verdict, None
-
-
-def _against_shaft_comb(verdict: str, ev: EnvelopeEvidence) -> tuple[float, float]:
-    """Mean prominence (dB) of the ``verdict`` family's harmonics, and of the shaft orders
-    ``1..`` up to its last harmonic that none of them lands on."""
-    family = FAMILY_OF_FAULT[verdict]
-    own = np.asarray(ev.harmonics_db[family])
-    top = own.size * ev.found_hz[family] / ev.shaft_hz
-    taken = np.rint(np.arange(1, own.size + 1) * ev.found_hz[family] / ev.shaft_hz)
-    others = np.setdiff1d(np.arange(1, int(np.floor(top)) + 1), taken)
-    if others.size == 0:
-        return float(own.mean()), -np.inf
-    bin_hz = float(ev.freqs_hz[1] - ev.freqs_hz[0])
-    comb = prominence_at(ev.ses[np.newaxis], ev.background[np.newaxis],
-                         others[np.newaxis] * ev.shaft_hz / bin_hz, FeatureOptions().line_width)
-    return float(own.mean()), float(comb.mean())
-
-
-def _prominence_given(verdict: str, ev: EnvelopeEvidence) -> dict[str, float | None]:
-    """Per fault class, the mean prominence (dB) of its harmonics off the shaft orders that,
-    other than the ``verdict`` family's, are not its lines or sidebands either (None: no such
-    harmonic); "off" and "not" as in the model's clean harmonics (``clean_tolerance``)."""
-    found = np.array([[ev.found_hz[family] / ev.shaft_hz for family in FAULT_FAMILIES]])
-    orders = np.array([[ev.fault_hz[family] / ev.shaft_hz for family in LINE_FAMILIES]])
-    peaks = np.array([ev.harmonics_db[family] for family in FAULT_FAMILIES])
-    explaining = FAULT_FAMILIES.index(FAMILY_OF_FAULT[verdict])
-    clear = unexplained_harmonics(found, sideband_orders(orders), explaining, peaks.shape[1],
-                                  FeatureOptions().clean_tolerance)[0]
-    return {FAULT_CLASS[family]: float(peaks[f, clear[f]].mean()) if clear[f].any() else None
-            for f, family in enumerate(FAULT_FAMILIES)}
-
-
-def _weigh_impulsiveness(verdict: str, peak_sk: float, healthy_peak_sk: float) -> tuple[str, str | None]:
-    """A "healthy" call checked against the record's impulsiveness (spike-trimmed spectral
-    kurtosis of its most impulsive band, median over the windows)."""
-    if verdict != "healthy" or peak_sk <= healthy_peak_sk:
-        return verdict, None
-    return UNCERTAIN, (f"no fault lines stand out, but the signal holds impacts: spectral kurtosis "
-                       f"{peak_sk:.2f} in its most impulsive band, above {healthy_peak_sk:.2f} "
-                       f"({HEALTHY_IMPULSIVENESS_QUANTILE:.0%} of simulated healthy machines); they "
-                       "fit no fault frequency (a smeared fault, looseness or rubbing?)")
-
-
-def _baseline_check(verdict: str, evidence: list[LineEvidence], baseline: list[LineEvidence],
-                    change: Novelty) -> tuple[str, dict]:
-    """The verdict weighed against a baseline recording: what its lines (dB) and the model's
-    features did since."""
-    grown = {b.family: e.prominence_db - b.prominence_db for e, b in zip(evidence, baseline,
-                                                                       strict=True)}
-    lines = ", ".join(f"{k} {v:+.1f} dB" for k, v in grown.items())
-    most = ", ".join(f"{k} {v:+.1f}" for k, v in list(change.most_changed.items())[:3])
-    info = {"change_db": grown, "novelty": change.share, "most_changed": change.most_changed,
-            "summary": f"change of the fault lines since the baseline: {lines}; "
-                       f"{change.share:.0%} of the model's features changed (most, in robust "
-                       f"z: {most})"}
-    if verdict in FAMILY_OF_FAULT and grown[verdict] < BASELINE_SAME_DB:
-        info["note"] = (f"the {verdict} lines were already as strong in the baseline; "
-                        "not called a fault")
-        return UNCERTAIN, info
-    if verdict in FAMILY_OF_FAULT and not change.novel:
-        info["note"] = (f"only {change.share:.0%} of the features changed since the baseline "
-                        f"(a change needs {NOVEL_SHARE:.0%}); not called a fault")
-        return UNCERTAIN, info
-    if verdict == "healthy" and max(grown.values()) > BASELINE_GROWTH_DB:
-        family = max(grown, key=grown.get)
-        info["note"] = f"the {family} lines grew {grown[family]:.1f} dB since the baseline"
-        return UNCERTAIN, info
-    if verdict == "healthy" and change.novel:
-        info["note"] = (f"{change.share:.0%} of the features changed since the baseline: the "
-                        "machine is not as it was, though no fault shows")
-        return UNCERTAIN, info
-    return verdict, info
-
-
 def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
                     model: BearingDiagnosisModel, *, rpm: float | str | None,
                     source: str = "signal", baseline: np.ndarray | None = None,
@@ -318,11 +194,11 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         reasons.append(f"only {agreement:.0%} of the windows agree")
     ev, lines = _evidence(signal, fs_hz, speed.shaft_hz, geometry)
     if verdict != UNCERTAIN:
-        verdict, reason = _weigh_evidence(verdict, lines, ev)
+        verdict, reason = weigh_evidence(verdict, lines, ev)
         reasons += [reason] if reason else []
     if verdict != UNCERTAIN:
         peak_sk = float(np.median(features[IMPULSIVENESS_COLUMN]))
-        verdict, reason = _weigh_impulsiveness(verdict, peak_sk, model.healthy_peak_sk_)
+        verdict, reason = weigh_impulsiveness(verdict, peak_sk, model.healthy_peak_sk_)
         reasons += [reason] if reason else []
     flatness = spectral_flatness(signal[:round(EVIDENCE_MAX_S * fs_hz)], fs_hz)
     if flatness > WHITE_FLATNESS:
@@ -343,7 +219,7 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         except InputError as exc:
             raise InputError(f"its baseline: {exc}") from None
         change = novelty(features, base_features, model.feature_columns)
-        verdict, baseline_info = _baseline_check(verdict, lines, base_lines, change)
+        verdict, baseline_info = weigh_baseline(verdict, lines, base_lines, change)
         if "note" in baseline_info:
             reasons.append(baseline_info["note"])
     size = interval = skill = None

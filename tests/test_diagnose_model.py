@@ -11,12 +11,13 @@ import pytest
 import skops.io as sio
 
 from ballpass.datasets import load_dataset
-from ballpass.diagnose.diagnosis import _weigh_evidence, diagnose_signal, windows_of
+from ballpass.diagnose.diagnosis import diagnose_signal, windows_of
 from ballpass.diagnose.features import EnvelopeEvidence
 from ballpass.diagnose.model_store import load_model, save_model
 from ballpass.diagnose.novelty import NOVEL_SHARE
 from ballpass.diagnose.training import dataset_features, model_feature_columns, train_model
 from ballpass.diagnose.verdict import MIN_SIZE_SKILL, UNCERTAIN, LineEvidence
+from ballpass.diagnose.verdict_checks import weigh_evidence
 from ballpass.errors import InputError
 from ballpass.simulate.catalogue import bearing_by_name
 from ballpass.simulate.records import RecordSpec, Resonance, synthesize
@@ -290,21 +291,21 @@ def test_a_fault_call_stands_against_lines_its_own_sidebands_explain():
     """An outer comb on shaft orders (slip) above a weak shaft comb: the 2 x BSF comb at BPFO + 1
     order is its sideband series, the BPFI comb sits on shaft orders; neither contradicts."""
     lines, ev = _evidence_on(ON_SHAFT_ORDERS, LINES_DB, comb_db=10.0)
-    assert _weigh_evidence("outer", lines, ev) == ("outer", None)
+    assert weigh_evidence("outer", lines, ev) == ("outer", None)
 
 
 def test_a_fault_call_on_shaft_orders_no_higher_than_the_shaft_comb_is_uncertain():
     lines, ev = _evidence_on(ON_SHAFT_ORDERS, LINES_DB, comb_db=30.0)
-    verdict, reason = _weigh_evidence("outer", lines, ev)
+    verdict, reason = weigh_evidence("outer", lines, ev)
     assert verdict == UNCERTAIN and "no higher than the other shaft harmonics (25.4 vs 30.0 dB)" in reason
 
 
 def test_a_fault_call_is_uncertain_when_another_family_stands_higher_unexplained():
     lines, ev = _evidence_on({**ON_SHAFT_ORDERS, "ball": 4.4}, {**LINES_DB, "ball": [40, 38, 6, 5, 4]})
-    verdict, reason = _weigh_evidence("outer", lines, ev)
+    verdict, reason = weigh_evidence("outer", lines, ev)
     assert verdict == UNCERTAIN and "ball lines that the outer lines" in reason
     assert "27.7 vs 25.4" in reason                   # 2 x BSF harmonics k = 1, 2, 4 are clear
     weak, ev = _evidence_on({"outer": 3.3, "inner": 4.92, "ball": 4.4},
                             {"outer": [9, 8, 7, 6, 5], "inner": [5] * 5, "ball": [5] * 5})
-    verdict, reason = _weigh_evidence("outer", weak, ev)
+    verdict, reason = weigh_evidence("outer", weak, ev)
     assert verdict == UNCERTAIN and "outer lines stand only 7.3 dB" in reason   # k = 1, 2, 5 clear
