@@ -218,7 +218,7 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
                 result = diagnose_file(path, model, geometry=geometry, rpm=rpm, fs_hz=args.fs,
                                        column=column, baseline_path=args.baseline,
                                        baseline_fs_hz=args.baseline_fs, tacho=args.tacho,
-                                       pulses_per_rev=args.ppr)
+                                       pulses_per_rev=args.ppr, speed_column=args.speed_column)
             except InputError as exc:
                 if not several:
                     raise
@@ -237,13 +237,14 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
 
 
 def _signal_columns(path: Path, args: argparse.Namespace) -> list[str]:
-    """Every signal column or channel of ``path`` (``--column all``), the tacho's left out."""
+    """Every signal column or channel of ``path`` (``--column all``), the speed channel's left out."""
     from .diagnose.readers import read_recording
 
     rec = read_recording(path, fs_hz=args.fs)
-    columns = [c for c in (rec.channels or (rec.column,)) if c != args.tacho]
+    speed = args.tacho if args.tacho is not None else args.speed_column
+    columns = [c for c in (rec.channels or (rec.column,)) if c != speed]
     if not columns:
-        raise InputError(f"{path} holds no signal column besides the tacho {args.tacho!r}")
+        raise InputError(f"{path} holds no signal column besides the speed channel {speed!r}")
     return columns
 
 
@@ -258,6 +259,9 @@ def _add_diagnose(sub) -> None:
     speed.add_argument("--tacho", default=None, metavar="COLUMN",
                        help="a tachometer pulse channel of the same file (name or index): the speed "
                             "is read from it and a varying-speed record is order-tracked")
+    speed.add_argument("--speed-column", default=None, metavar="COLUMN",
+                       help="an analog speed channel of the same file, in rpm (name or index): a "
+                            "varying-speed record is order-tracked with it")
     p.add_argument("--ppr", type=positive_int, default=1, help="tacho pulses per revolution (1)")
     add_bearing_options(p, default=None)
     p.add_argument("--column", default=None,

@@ -34,7 +34,13 @@ from ..simulate.kinematics import fault_frequencies
 from .features import envelope_evidence, extract_features
 from .model import IMPULSIVENESS_COLUMN, BearingDiagnosisModel
 from .novelty import novelty
-from .order_tracking import TrackedSignal, angular_resample, pulse_times
+from .order_tracking import (
+    SPEED_MARKS_PER_REV,
+    TrackedSignal,
+    angular_resample,
+    pulse_times,
+    speed_marks,
+)
 from .preprocess import MIN_LINE_SPACING_BINS, rational_ratio
 from .readers import read_recording
 from .shaft_speed import (
@@ -251,31 +257,32 @@ def diagnose_file(path: Path, model: BearingDiagnosisModel, *, geometry: Bearing
                   column: str | int | None = None, resample_hz: float | None = None,
                   baseline_path: Path | None = None,
                   baseline_fs_hz: float | None = None, tacho: str | int | None = None,
-                  pulses_per_rev: int = 1) -> Diagnosis:
+                  pulses_per_rev: int = 1, speed_column: str | int | None = None) -> Diagnosis:
     """Read ``path`` and :func:`diagnose_signal` it (optionally against a baseline file, whose
     rate is ``baseline_fs_hz`` or, if None, ``fs_hz`` or the file's own).
 
-    With ``tacho`` (the column of a pulse train, ``pulses_per_rev`` pulses per revolution) the
-    speed comes from it, ``rpm`` is not used, and the recording (and the baseline, from its own
-    tacho column, to the recording's speed) is order-tracked first
-    (:mod:`~ballpass.diagnose.order_tracking`).
+    With ``tacho`` (the column of a pulse train, ``pulses_per_rev`` pulses per revolution) or
+    ``speed_column`` (an analog speed channel, rpm) the speed comes from that channel, ``rpm``
+    is not used, and the recording (and the baseline, from its own channel, to the recording's
+    speed) is order-tracked first (:mod:`~ballpass.diagnose.order_tracking`).
     """
     rec = _read_rated(path, fs_hz, column, "--fs HZ")
     signal, fs, source = rec.signal, rec.fs_hz, "given"
-    if tacho is not None:
-        tracked = _order_tracked(rec, path, fs_hz, tacho, pulses_per_rev)
+    channel = _SpeedChannel(tacho, pulses_per_rev, speed_column)
+    if channel.column is not None:
+        tracked = _order_tracked(rec, path, fs_hz, channel)
         signal, rpm = tracked.signal, tracked.shaft_hz * 60.0
         low, high = (hz * 60.0 for hz in tracked.speed_range_hz)
-        source = (f"mean of the tacho channel {tacho!r} at {pulses_per_rev} pulse(s)/rev, "
-                  f"{low:.0f}-{high:.0f} rpm over the record, order-tracked to it")
+        source = (f"mean of the {channel.describe()}, {low:.0f}-{high:.0f} rpm over the record, "
+                  "order-tracked to it")
     if resample_hz is not None and resample_hz != fs:
         signal, fs = resample_to(signal, fs, resample_hz), float(resample_hz)
     baseline = baseline_fs = None
     if baseline_path is not None:
         base = _read_rated(baseline_path, baseline_fs_hz or fs_hz, column, "--baseline-fs HZ")
         baseline, baseline_fs = base.signal, base.fs_hz
-        if tacho is not None:
-            baseline = _order_tracked(base, baseline_path, baseline_fs_hz or fs_hz, tacho, pulses_per_rev,
+        if channel.column is not None:
+            baseline = _order_tracked(base, baseline_path, baseline_fs_hz or fs_hz, channel,
                                       shaft_hz=rpm / 60.0).signal
     try:
         return diagnose_signal(signal, fs, geometry, model, rpm=rpm, source=str(path),
@@ -298,16 +305,37 @@ def _read_rated(path: Path, fs_hz: float | None, column: str | int | None, optio
     return rec
 
 
-def _order_tracked(rec, path: Path, fs_hz: float | None, tacho: str | int, pulses_per_rev: int,
+@dataclass(frozen=True)
+class _SpeedChannel:
+    """Where a varying speed is read: a tacho pulse column, or an analog speed column (rpm)."""
+
+    tacho: str | int | None
+    pulses_per_rev: int
+    speed: str | int | None
+
+    @property
+    def column(self) -> str | int | None:
+        return self.tacho if self.tacho is not None else self.speed
+
+    def describe(self) -> str:
+        if self.tacho is not None:
+            return f"tacho channel {self.tacho!r} at {self.pulses_per_rev} pulse(s)/rev"
+        return f"speed channel {self.speed!r}"
+
+
+def _order_tracked(rec, path: Path, fs_hz: float | None, channel: _SpeedChannel,
                    shaft_hz: float | None = None) -> TrackedSignal:
-    """``rec`` resampled to uniform shaft angle with the pulses of the file's ``tacho`` channel."""
-    pulses = read_recording(path, fs_hz=fs_hz, column=tacho).signal
-    if pulses.size != rec.signal.size:
-        raise InputError(f"{path}: the tacho channel {tacho!r} has {pulses.size} samples, the "
-                         f"signal {rec.signal.size}; give a tacho recorded with the signal")
+    """``rec`` resampled to uniform shaft angle with the file's tacho or speed ``channel``."""
+    values = read_recording(path, fs_hz=fs_hz, column=channel.column).signal
+    if values.size != rec.signal.size:
+        raise InputError(f"{path}: the {channel.describe()} has {values.size} samples, the signal "
+                         f"{rec.signal.size}; give a channel recorded with the signal")
     try:
-        return angular_resample(rec.signal, rec.fs_hz, pulse_times(pulses, rec.fs_hz), pulses_per_rev,
-                                shaft_hz=shaft_hz)
+        if channel.tacho is not None:
+            marks, per_rev = pulse_times(values, rec.fs_hz), channel.pulses_per_rev
+        else:
+            marks, per_rev = speed_marks(values, rec.fs_hz), SPEED_MARKS_PER_REV
+        return angular_resample(rec.signal, rec.fs_hz, marks, per_rev, shaft_hz=shaft_hz)
     except InputError as exc:
         raise InputError(f"{path}: {exc}") from None
 

@@ -4,10 +4,11 @@ A tachometer (or encoder, key-phasor) channel gives pulses at fixed shaft angles
 (:func:`pulse_times`, rising edges through the middle level, with hysteresis and sub-sample
 interpolation) fix the shaft angle at every pulse; a monotone cubic (PCHIP) through them gives
 the time of any angle, and :func:`angular_resample` reads the vibration at equal angle steps.
-The result is the recording as it would have been at a constant speed (the mean speed, or one
-given): every fault line, an order of the shaft, becomes a sharp line again however the speed
-ran. This is the step a varying-speed record needs before envelope analysis (Randall & Antoni,
-MSSP 2011, section 4.2).
+An analog speed channel (rpm) serves too: its integral gives the angle, marked
+:data:`SPEED_MARKS_PER_REV` times a turn (:func:`speed_marks`). The result is the recording as
+it would have been at a constant speed (the mean speed, or one given): every fault line, an
+order of the shaft, becomes a sharp line again however the speed ran. This is the step a
+varying-speed record needs before envelope analysis (Randall & Antoni, MSSP 2011, section 4.2).
 """
 
 from __future__ import annotations
@@ -78,6 +79,22 @@ def pulse_times(tacho: NDArray[np.float64], fs_hz: float) -> NDArray[np.float64]
 def _last_below(tacho: NDArray[np.float64], start: int, stop: int, middle: float) -> int:
     """The last ``j`` in ``[start, stop)`` with ``tacho[j] < middle``: ``j, j + 1`` bracket the rise."""
     return start + int(np.flatnonzero(tacho[start:stop] < middle)[-1])
+
+
+SPEED_MARKS_PER_REV = 16
+"""Angle marks per revolution placed on a speed channel's integral (:func:`speed_marks`)."""
+
+
+def speed_marks(speed_rpm: NDArray[np.float64], fs_hz: float) -> NDArray[np.float64]:
+    """Times (s) at which the shaft has turned ``k / SPEED_MARKS_PER_REV`` revolutions, from an
+    analog speed channel in rpm (its trapezoidal integral): the pulses of a virtual tacho."""
+    speed_hz = np.asarray(speed_rpm, dtype=np.float64) / 60.0
+    if not np.all(speed_hz > 0):
+        raise InputError(f"the speed channel falls to {speed_hz.min() * 60:.4g} rpm; order tracking "
+                         "needs a speed in rpm that stays above 0 (check --speed-column and its unit)")
+    revolutions = np.concatenate([[0.0], np.cumsum(speed_hz[1:] + speed_hz[:-1]) / (2 * fs_hz)])
+    marks = np.arange(1, int(revolutions[-1] * SPEED_MARKS_PER_REV) + 1) / SPEED_MARKS_PER_REV
+    return np.interp(marks, revolutions, np.arange(speed_hz.size) / fs_hz)
 
 
 def angular_resample(signal: NDArray[np.float64], fs_hz: float, pulses_s: NDArray[np.float64],

@@ -9,7 +9,7 @@ import pytest
 from scipy.signal import periodogram
 
 from ballpass.cli import diagnose_main
-from ballpass.diagnose.order_tracking import angular_resample, pulse_times
+from ballpass.diagnose.order_tracking import SPEED_MARKS_PER_REV, angular_resample, pulse_times, speed_marks
 from ballpass.errors import InputError
 from ballpass.simulate.catalogue import bearing_by_name
 from ballpass.simulate.kinematics import fault_orders
@@ -132,3 +132,29 @@ def test_a_missing_tacho_column_names_the_file(ramp_csv, capsys):
     assert diagnose_main([str(ramp_csv), "--bearing", "6205", "--column", "accel", "--tacho", "rpm"]) == 2
     err = capsys.readouterr().err
     assert str(ramp_csv) in err and "no column 'rpm'" in err and "Traceback" not in err
+
+
+def test_speed_marks_integrate_a_speed_channel():
+    revs = ramp_revolutions(3.0, 10.0, 30.0)
+    t = np.arange(revs.size) / FS
+    rpm = 60.0 * (10.0 + (30.0 - 10.0) / 3.0 * t)
+    marks = speed_marks(rpm, FS)
+    exact = edge_times(3.0, 10.0, 30.0, SPEED_MARKS_PER_REV)
+    np.testing.assert_allclose(marks[: exact.size], exact, atol=0.5 / FS)
+    with pytest.raises(InputError, match="falls to 0 rpm"):
+        speed_marks(np.r_[rpm[:100], 0.0], FS)
+
+
+@pytest.mark.xdist_group("model")
+def test_a_run_up_is_diagnosed_with_a_speed_channel(ramp_csv, tmp_path, small_model_file, capsys):
+    table = np.loadtxt(ramp_csv, delimiter=",", skiprows=1)
+    noise = 0.002 * np.random.default_rng(3).standard_normal(len(table))     # a noisy tach converter
+    rpm = 60.0 * (20.0 + 10.0 / 6.0 * table[:, 0]) * (1 + noise)
+    path = tmp_path / "with_rpm.csv"
+    np.savetxt(path, np.column_stack([table[:, :2], rpm]), delimiter=",", header="time,accel,rpm",
+               comments="")
+    assert diagnose_main([str(path), "--bearing", "6205", "--column", "accel", "--speed-column", "rpm",
+                          "--model", str(small_model_file), "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["verdict"] == "outer" and "speed channel 'rpm'" in result["shaft_source"]
+    assert result["shaft_hz"] == pytest.approx(25.0, rel=0.02)
