@@ -43,7 +43,7 @@ class TrackedSignal:
     shaft_hz : float
         The constant speed it represents, Hz.
     speed_range_hz : tuple of float
-        Lowest and highest speed between consecutive pulses in the recording, Hz.
+        Lowest and highest speed over one turn (or the record, if shorter) in the recording, Hz.
     """
 
     signal: NDArray[np.float64]
@@ -133,7 +133,8 @@ def angular_resample(signal: NDArray[np.float64], fs_hz: float, pulses_s: NDArra
                          f"{jump[bad[0]]:.2f} times its neighbours' (a missed or doubled pulse); "
                          "check the channel and --ppr")
     revolutions = np.arange(pulses_s.size) / pulses_per_rev
-    speed = 1.0 / (interval * pulses_per_rev)
+    turn = min(pulses_per_rev, pulses_s.size - 1)          # speed over whole turns: an encoder's
+    speed = turn / pulses_per_rev / (pulses_s[turn:] - pulses_s[:-turn])   # edges jitter by a sample
     mean_hz = revolutions[-1] / (pulses_s[-1] - pulses_s[0])
     target_hz = mean_hz if shaft_hz is None else float(shaft_hz)
     steps = np.arange(0.0, revolutions[-1], target_hz / fs_hz)            # revolutions, uniform

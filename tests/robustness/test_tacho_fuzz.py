@@ -41,4 +41,6 @@ def test_any_tacho_gives_a_tracked_signal_or_one_input_error(tacho, pulses_per_r
         return
     assert np.all(np.isfinite(tracked.signal)) and tracked.shaft_hz > 0
     low, high = tracked.speed_range_hz
-    assert 0 < low <= tracked.shaft_hz * (1 + 1e-9) and tracked.shaft_hz <= high * (1 + 1e-9)
+    per_pulse = 1.0 / (np.diff(times) * pulses_per_rev)       # the mean lies within these
+    assert 0 < low <= high
+    assert per_pulse.min() * (1 - 1e-9) <= tracked.shaft_hz <= per_pulse.max() * (1 + 1e-9)
