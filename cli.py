@@ -182,6 +182,8 @@ ALL_COLUMNS = "all"
 def _cmd_diagnose(args: argparse.Namespace) -> int:
     from .diagnose.diagnosis import diagnose_file, geometry_from_metadata, sidecar_metadata
 
+    if args.ppr != 1 and args.tacho is None:
+        raise InputError("--ppr counts tacho pulses per revolution; give it with --tacho COLUMN")
     every_column = str(args.column).strip().lower() == ALL_COLUMNS
     if args.plot and (len(args.files) > 1 or every_column):
         raise InputError("--plot takes one recording at a time")

@@ -158,3 +158,8 @@ def test_a_run_up_is_diagnosed_with_a_speed_channel(ramp_csv, tmp_path, small_mo
     result = json.loads(capsys.readouterr().out)
     assert result["verdict"] == "outer" and "speed channel 'rpm'" in result["shaft_source"]
     assert result["shaft_hz"] == pytest.approx(25.0, rel=0.02)
+
+
+def test_ppr_without_a_tacho_is_refused(ramp_csv, capsys):
+    assert diagnose_main([str(ramp_csv), "--bearing", "6205", "--rpm", "1500", "--ppr", "4"]) == 2
+    assert "give it with --tacho" in capsys.readouterr().err
