@@ -268,6 +268,8 @@ def diagnose_file(path: Path, model: BearingDiagnosisModel, *, geometry: Bearing
     """
     rec = _read_rated(path, fs_hz, column, "--fs HZ")
     signal, fs, source = rec.signal, rec.fs_hz, "given"
+    if rpm is None and rec.stored_rpm is not None and rec.stored_rpm[1] > 0:
+        rpm, source = rec.stored_rpm[1], f"from the file's {rec.stored_rpm[0]}"
     channel = _SpeedChannel(tacho, pulses_per_rev, speed_column)
     if channel.column is not None:
         tracked = _order_tracked(rec, path, fs_hz, channel)

@@ -65,6 +65,9 @@ class Recording:
         How the file was interpreted, one sentence each (rate origin, column choice, encoding...).
     channels : tuple of str
         Every signal the file holds, as ``column`` values (empty: only the one read).
+    stored_rpm : tuple of (str, float) or None
+        A shaft speed the file stores (a MATLAB scalar ``*RPM`` variable, e.g. CWRU's
+        ``X105RPM``): its name and value, rpm.
     """
 
     signal: np.ndarray
@@ -74,6 +77,7 @@ class Recording:
     format: str
     notes: tuple[str, ...] = ()
     channels: tuple[str, ...] = ()
+    stored_rpm: tuple[str, float] | None = None
 
     @property
     def duration_s(self) -> float | None:
@@ -128,7 +132,7 @@ def read_recording(path: str | Path, *, fs_hz: float | None = None, column: str 
                                 max_bytes=max_text_bytes)
     fs, fs_notes = _resolve_fs(path, fs_hz, found.fs_hz)
     return Recording(found.signal, fs, str(path), found.column, kind, (*notes, *found.notes, *fs_notes),
-                     found.channels)
+                     found.channels, found.stored_rpm)
 
 
 # ----------------------------------------------------------------------------- file and format
@@ -330,10 +334,11 @@ def _read_mat(path: Path, column: str | int | None, max_samples: int) -> FileSig
     _refuse_nonfinite(path, signal)
     notes += channel_notes
     fs_hz = _mat_fs(path, entries, load, notes)
+    speed = _mat_scalar(path, entries, load, lambda name: name.lower().endswith("rpm"))
     label = name if np.squeeze(array).ndim == 1 else f"{name}:{index}"
     channels = tuple(f"{var}:{i}" if min(shape) > 1 else var
                      for var, shape in candidates.items() for i in range(min(shape)))
-    return FileSignal(signal, label, fs_hz, tuple(notes), channels)
+    return FileSignal(signal, label, fs_hz, tuple(notes), channels, speed)
 
 
 def _loadmat_variable(path: Path, name: str) -> np.ndarray:
@@ -496,10 +501,18 @@ def _choose_variable(path: Path, candidates: dict[str, tuple], column: str | int
 
 def _mat_fs(path: Path, entries, load, notes: list[str]) -> float | None:
     """The sampling rate stored in a scalar variable such as ``fs`` or ``Fs``, if there is one."""
-    names = [name for name, shape, cls in entries if name.rpartition(".")[2].lower() in _MAT_FS_NAMES
+    found = _mat_scalar(path, entries, load, lambda name: name.lower() in _MAT_FS_NAMES)
+    if found is None:
+        return None
+    notes.append(f"fs {found[1]:.6g} Hz from the variable {found[0]}")
+    return found[1]
+
+
+def _mat_scalar(path: Path, entries, load, wanted) -> tuple[str, float] | None:
+    """The one numeric scalar variable (or struct field) whose last name part is ``wanted``."""
+    names = [name for name, shape, cls in entries if wanted(name.rpartition(".")[2])
              and cls in _MAT_NUMERIC and math.prod(shape) == 1]
     if len(names) != 1:
         return None
-    fs_hz = float(np.asarray(load(path, names[0]), dtype=np.float64).ravel()[0])
-    notes.append(f"fs {fs_hz:.6g} Hz from the variable {names[0]}")
-    return fs_hz
+    value = float(np.asarray(load(path, names[0]), dtype=np.float64).ravel()[0])
+    return (names[0], value) if math.isfinite(value) else None

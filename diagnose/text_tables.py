@@ -54,13 +54,15 @@ _TIME_UNITS = ((re.compile(r"(?<![a-z])(ms|msec|millisec\w*)(?![a-z])"), 1e-3, "
 
 class FileSignal(NamedTuple):
     """One signal read from a file: the samples, its column or channel, the rate the file gives,
-    notes, and every signal the file holds (as ``--column`` values; empty: just this one)."""
+    notes, every signal the file holds (as ``--column`` values; empty: just this one), and a
+    shaft speed the file stores (name, rpm), if any."""
 
     signal: np.ndarray
     column: str
     fs_hz: float | None
     notes: tuple[str, ...]
     channels: tuple[str, ...] = ()
+    stored_rpm: tuple[str, float] | None = None
 
 
 @dataclass(frozen=True)

@@ -78,6 +78,16 @@ def test_every_format_gives_the_same_verdict(tmp_path, small_model_file, capsys)
         assert diagnose_main(argv) == 0
         verdicts[name] = json.loads(capsys.readouterr().out)["verdict"]
     assert set(verdicts.values()) == {"inner"}, verdicts
+    # a CWRU-style .mat stores the speed: without --rpm it is used, and said so
+    scipy.io.savemat(tmp_path / "rpm.mat", {"X105_DE_time": signal[:, None], "X105RPM": np.array([[1797]])})
+    assert diagnose_main([str(tmp_path / "rpm.mat"), "--model", str(small_model_file), "--bearing", "6205",
+                          "--fs", str(FS), "--json"]) == 0
+    stored = json.loads(capsys.readouterr().out)
+    assert stored["verdict"] == "inner" and stored["shaft_source"] == "from the file's X105RPM"
+    assert stored["shaft_hz"] == pytest.approx(1797 / 60)
+    assert diagnose_main([str(tmp_path / "x.mat"), "--model", str(small_model_file), "--bearing", "6205",
+                          "--fs", str(FS)]) == 2            # no speed anywhere: refused
+    assert "give the shaft speed" in capsys.readouterr().err
 
 
 def test_text_output_and_plot(outer_csv, small_model_file, tmp_path, capsys):

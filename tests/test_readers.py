@@ -409,6 +409,7 @@ def test_mat_cwru_layout_prefers_the_drive_end(tmp_path):
     rec = read_recording(tmp_path / "105.mat", fs_hz=12000)
     np.testing.assert_array_equal(rec.signal, de[:, 0])
     assert rec.column == "X105_DE_time" and rec.format == "mat"
+    assert rec.stored_rpm == ("X105RPM", 1797.0)
     assert any("drive end" in note for note in rec.notes)
     front = read_recording(tmp_path / "105.mat", column="X105_FE_time")
     np.testing.assert_array_equal(front.signal, fe[:, 0])
