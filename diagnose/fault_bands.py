@@ -131,13 +131,10 @@ def harmonic_separation(
     (explaining away), so a borrowed line cannot make the true family unclean.
     """
     h = harmonic_orders(fault_line_orders, harmonics)                         # (N, 3, K)
-    distance = _relative_distance(h, np.ones_like(fault_line_orders), 0.0)    # shaft orders
+    distance = _shaft_distance(h, fault_line_orders)
     n_fam = fault_line_orders.shape[1]
-    sidebands = np.arange(-MODULATION_SIDEBANDS, MODULATION_SIDEBANDS + 1)
     for other in range(n_fam):
-        step = np.broadcast_to(fault_line_orders[:, other : other + 1], fault_line_orders.shape)
-        spacing = modulation_orders[:, other : other + 1, np.newaxis]
-        d_other = np.minimum.reduce([_relative_distance(h, step, m * spacing) for m in sidebands])
+        d_other = _family_distance(h, fault_line_orders, modulation_orders, other)
         index = np.arange(n_fam)
         stronger = (strength[:, other : other + 1] > strength) | (
             (strength[:, other : other + 1] == strength) & (other < index)
@@ -179,14 +176,26 @@ def unexplained_harmonics(
         the other families, from every line of family ``explaining``.
     """
     h = harmonic_orders(fault_line_orders, harmonics)                         # (N, 3, K)
-    clear = _relative_distance(h, np.ones_like(fault_line_orders), 0.0) > tolerance
-    step = np.broadcast_to(fault_line_orders[:, explaining : explaining + 1], fault_line_orders.shape)
-    spacing = modulation_orders[:, explaining : explaining + 1, np.newaxis]
-    sidebands = np.arange(-MODULATION_SIDEBANDS, MODULATION_SIDEBANDS + 1)
-    by_family = np.minimum.reduce([_relative_distance(h, step, m * spacing) for m in sidebands]) > tolerance
+    clear = _shaft_distance(h, fault_line_orders) > tolerance
+    by_family = _family_distance(h, fault_line_orders, modulation_orders, explaining) > tolerance
     others = np.arange(fault_line_orders.shape[1]) != explaining
     clear[:, others] &= by_family[:, others]
     return clear
+
+
+def _shaft_distance(h: NDArray[np.float64], fault_line_orders: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Relative distance from harmonics ``h`` (N, F, K) to the nearest integer shaft order."""
+    return _relative_distance(h, np.ones_like(fault_line_orders), 0.0)
+
+
+def _family_distance(h: NDArray[np.float64], fault_line_orders: NDArray[np.float64],
+                     modulation_orders: NDArray[np.float64], family: int) -> NDArray[np.float64]:
+    """Relative distance from harmonics ``h`` (N, F, K) to the nearest line of ``family``: any of
+    its harmonics ``j f`` or their sidebands ``j f +- m s`` (``m <= MODULATION_SIDEBANDS``)."""
+    step = np.broadcast_to(fault_line_orders[:, family : family + 1], fault_line_orders.shape)
+    spacing = modulation_orders[:, family : family + 1, np.newaxis]
+    sidebands = np.arange(-MODULATION_SIDEBANDS, MODULATION_SIDEBANDS + 1)
+    return np.minimum.reduce([_relative_distance(h, step, m * spacing) for m in sidebands])
 
 
 def _relative_distance(h: NDArray[np.float64], step: NDArray[np.float64], offset) -> NDArray[np.float64]:
