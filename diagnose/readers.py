@@ -197,7 +197,8 @@ def _resolve_fs(path: Path, given: float | None, from_file: float | None) -> tup
 
 def _pick_channel(path: Path, array: np.ndarray, column: str | int | None, max_samples: int, *,
                   frames: bool = False):
-    """One channel (float64 copy) of a 1-D or 2-D array.
+    """One channel (float64 copy) of a 1-D or 2-D array, its index, notes, and every channel's
+    index (as ``--column`` values).
 
     ``frames``: the array is (samples, channels) as it is (WAV); otherwise singleton axes are
     dropped and samples run along the longer axis, channels along the shorter.
@@ -222,16 +223,7 @@ def _pick_channel(path: Path, array: np.ndarray, column: str | int | None, max_s
         notes.append(f"{n_channels} channels (shape {array.shape}): read channel 0; choose another with "
                      "--column")
     channel = array if array.ndim == 1 else np.take(array, index, axis=1 - sample_axis)
-    return np.array(channel, dtype=np.float64), str(index), notes
-
-
-def _channel_names(array, *, frames: bool = False) -> tuple[str, ...]:
-    """The channel indices of a 1-D or 2-D array as ``--column`` values (as :func:`_pick_channel`)."""
-    shape = array.shape if frames else np.squeeze(array).shape
-    if len(shape) != 2:
-        return ("0",)
-    channels = shape[1] if frames else min(shape)
-    return tuple(str(i) for i in range(channels))
+    return np.array(channel, dtype=np.float64), str(index), notes, tuple(map(str, range(n_channels)))
 
 
 def _channel_index(column: str | int) -> int | None:
@@ -274,9 +266,9 @@ def _read_npy(path: Path, column: str | int | None, max_samples: int) -> FileSig
         raise InputError(f"{path} holds {problem}")
     if array.size == 0:
         raise InputError(f"{path} holds an empty array (shape {array.shape}); save the recorded samples")
-    signal, channel, notes = _pick_channel(path, array, column, max_samples)
+    signal, channel, notes, channels = _pick_channel(path, array, column, max_samples)
     _refuse_nonfinite(path, signal)
-    return FileSignal(signal, channel, None, tuple(notes), _channel_names(array))
+    return FileSignal(signal, channel, None, tuple(notes), channels)
 
 
 def _read_wav(path: Path, column: str | int | None, max_samples: int) -> FileSignal:
@@ -297,7 +289,7 @@ def _read_wav(path: Path, column: str | int | None, max_samples: int) -> FileSig
         raise InputError(f"{path} is not a readable WAV file ({exc}); export it again as PCM WAV") from None
     if data.size == 0:
         raise InputError(f"{path} holds no samples; give the recording")
-    signal, channel, notes = _pick_channel(path, data, column, max_samples, frames=True)
+    signal, channel, notes, channels = _pick_channel(path, data, column, max_samples, frames=True)
     if data.dtype.kind in "iu":
         bits = 8 * data.dtype.itemsize
         offset = 2.0 ** (bits - 1) if data.dtype.kind == "u" else 0.0
@@ -305,7 +297,7 @@ def _read_wav(path: Path, column: str | int | None, max_samples: int) -> FileSig
         notes.append(f"{bits}-bit PCM scaled to full scale = 1 (relative units)")
     _refuse_nonfinite(path, signal)
     notes.append(f"fs {fs} Hz from the WAV header")
-    return FileSignal(signal, channel, float(fs), tuple(notes), _channel_names(data, frames=True))
+    return FileSignal(signal, channel, float(fs), tuple(notes), channels)
 
 
 def _read_mat(path: Path, column: str | int | None, max_samples: int) -> FileSignal:
@@ -330,7 +322,7 @@ def _read_mat(path: Path, column: str | int | None, max_samples: int) -> FileSig
         raise InputError(f"{path}: {name} holds {max(shape)} samples, above the limit of {max_samples}; "
                          "cut a shorter record")
     array = load(path, name)
-    signal, index, channel_notes = _pick_channel(path, array, channel, max_samples)
+    signal, index, channel_notes, _ = _pick_channel(path, array, channel, max_samples)
     _refuse_nonfinite(path, signal)
     notes += channel_notes
     fs_hz = _mat_fs(path, entries, load, notes)
