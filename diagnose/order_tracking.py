@@ -37,9 +37,8 @@ class TrackedSignal:
     Attributes
     ----------
     signal : ndarray, shape (T,)
-        The vibration at equal shaft-angle steps, as if sampled at ``fs_hz`` at ``shaft_hz``.
-    fs_hz : float
-        Its nominal sampling rate (the recording's), Hz.
+        The vibration at equal shaft-angle steps, as if sampled at the recording's rate at
+        ``shaft_hz``.
     shaft_hz : float
         The constant speed it represents, Hz.
     speed_range_hz : tuple of float
@@ -47,7 +46,6 @@ class TrackedSignal:
     """
 
     signal: NDArray[np.float64]
-    fs_hz: float
     shaft_hz: float
     speed_range_hz: tuple[float, float]
 
@@ -140,4 +138,4 @@ def angular_resample(signal: NDArray[np.float64], fs_hz: float, pulses_s: NDArra
     steps = np.arange(0.0, revolutions[-1], target_hz / fs_hz)            # revolutions, uniform
     times = PchipInterpolator(revolutions, pulses_s)(steps)
     samples = CubicSpline(np.arange(signal.size) / fs_hz, signal)(times)
-    return TrackedSignal(samples, float(fs_hz), target_hz, (float(speed.min()), float(speed.max())))
+    return TrackedSignal(samples, target_hz, (float(speed.min()), float(speed.max())))
