@@ -208,10 +208,7 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
                                  f"{GEOMETRY_HELP}")
             columns = _signal_columns(path, args) if every_column else [args.column]
         except InputError as exc:
-            if not several:
-                raise
-            print(f"error: {exc}", file=sys.stderr)   # one bad file does not stop the others
-            failed += 1
+            failed += _report_failure(exc, several)
             continue
         for column in columns:
             try:
@@ -222,10 +219,7 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
                                        baseline_fs_hz=args.baseline_fs, tacho=args.tacho,
                                        pulses_per_rev=args.ppr, speed_column=args.speed_column)
             except InputError as exc:
-                if not several:
-                    raise
-                print(f"error: {exc}" + (f" (column {column})" if every_column else ""), file=sys.stderr)
-                failed += 1
+                failed += _report_failure(exc, several, f" (column {column})" if every_column else "")
                 continue
             if every_column:
                 result.source = f"{path} [{column}]"
@@ -236,6 +230,14 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
 
                 plot_diagnosis(result, args.plot)
     return EXIT_BAD_INPUT if failed else EXIT_OK
+
+
+def _report_failure(exc: InputError, several: bool, where: str = "") -> int:
+    """One bad recording among several is reported and skipped (1 counted); a lone one raises."""
+    if not several:
+        raise exc
+    print(f"error: {exc}{where}", file=sys.stderr)   # one bad file does not stop the others
+    return 1
 
 
 def _signal_columns(path: Path, args: argparse.Namespace) -> list[str]:
