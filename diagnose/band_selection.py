@@ -2,11 +2,13 @@
 
 1. **Candidates.** The kurtogram (:mod:`ballpass.diagnose.kurtogram`) is computed with the
    largest events trimmed (isolated spikes do not survive it); among the cells that lie
-   above the highest line read and are at least that wide (:mod:`ballpass.diagnose.preprocess`
-   explains why), the :data:`CANDIDATES_PER_LEVEL` most impulsive non-overlapping cells of
-   each window length are candidates.
-2. **Fallback.** The fixed band from the highest line read up to 95 % of the usable Nyquist
-   frequency is always a candidate too, and the only one when no kurtogram cell fits.
+   above the band floor and are at least as wide as the highest line read
+   (:mod:`ballpass.diagnose.preprocess` explains why), the :data:`CANDIDATES_PER_LEVEL` most
+   impulsive non-overlapping cells of each window length are candidates. The floor is the
+   highest line read, raised above the first :data:`BALL_PASS_HARMONICS_BELOW_BAND` ball-pass
+   harmonics where the rate leaves room (:func:`band_floor_hz`).
+2. **Fallback.** The fixed band from the floor up to 95 % of the usable Nyquist frequency is
+   always a candidate too, and the only one when no kurtogram cell fits.
 3. **Guard.** Each candidate's squared envelope spectrum is read
    (:mod:`ballpass.diagnose.band_metrics`); the candidate whose strongest fault family
    (BPFO, BPFI or 2 x BSF harmonics) stands highest over the background wins. Kurtosis only
@@ -39,6 +41,12 @@ TRIM_FRACTION = 0.25
 """Share of the fewest fault impacts a record can hold that the spike guard trims as events."""
 
 METHODS = ("fixed", "kurtogram", "kurtogram-guarded")
+
+BALL_PASS_HARMONICS_BELOW_BAND = 10
+"""Ball-pass (BPFO) harmonics the demodulation band starts above, where the rate allows. A sound
+bearing vibrates at the ball-pass frequency and its first harmonics (varying compliance,
+waviness): discrete tones, any two neighbours of which inside the band beat at BPFO in the
+envelope as an outer-race fault would. Fault impacts ring the resonances far above them."""
 
 TIE_TOLERANCE = 1e-9
 """Relative difference below which two cells' kurtosis, or two candidates' guard scores, tie; a
@@ -87,6 +95,19 @@ def fixed_band(lowest_hz: NDArray[np.float64], nyquist_hz: float) -> NDArray[np.
     return np.stack([lowest_hz, np.full_like(lowest_hz, 0.95 * nyquist_hz)], axis=1)
 
 
+def band_floor_hz(line_top_hz: NDArray[np.float64], bpfo_hz: NDArray[np.float64],
+                  nyquist_hz: float) -> NDArray[np.float64]:
+    """Lowest demodulation-band edge per record (Hz), shape (N,).
+
+    Above the highest line read (``line_top_hz``) and, as far as a band ``line_top_hz`` wide
+    still fits under ``0.95 nyquist_hz``, above :data:`BALL_PASS_HARMONICS_BELOW_BAND` + 1/2
+    ball-pass harmonics.
+    """
+    room = 0.95 * nyquist_hz - line_top_hz
+    wanted = (BALL_PASS_HARMONICS_BELOW_BAND + 0.5) * bpfo_hz
+    return np.maximum(line_top_hz, np.minimum(wanted, room))
+
+
 def select_and_demodulate(
     x: NDArray[np.float64],
     fs_hz: float,
@@ -126,18 +147,21 @@ def select_and_demodulate(
     n_rec, n = x.shape
     df = fs_hz / n
     line_top = highest_line_order(orders, harmonics, slip_tolerance) * shaft_hz        # (N,) Hz
-    fixed = fixed_band(line_top, nyquist_hz)
+    floor = band_floor_hz(line_top, orders[:, 0] * shaft_hz, nyquist_hz)
+    fixed = fixed_band(floor, nyquist_hz)
     candidates = [Candidate(fixed, np.full(n_rec, -1), n // 2 + 1)]
     sk = np.zeros((n_rec, 1))
     top_cell = np.full(n_rec, -1)
     peak_sk = np.zeros(n_rec)
     usable = tuple(w for w in window_lengths
-                   if 2.0 * fs_hz / w >= line_top.min() and line_top.min() + 2.0 * fs_hz / w <= nyquist_hz)
+                   if 2.0 * fs_hz / w >= line_top.min() and floor.min() + 2.0 * fs_hz / w <= nyquist_hz)
     if usable:
         fewest_impacts = orders[:, : len(FAULT_FAMILIES)].min(axis=1) * shaft_hz * n / fs_hz
         kg = kurtogram(x, fs_hz, usable, np.floor(TRIM_FRACTION * fewest_impacts))
         sk = kg.sk
-        allowed = ((kg.band_hz[:, 0] >= line_top[:, None]) & (kg.width_hz >= line_top[:, None])
+        # cells start at the floor or above (one cut at the floor keeps the harmonics just
+        # under it in the skirt of its filter)
+        allowed = ((kg.band_hz[:, 0] >= floor[:, None]) & (kg.width_hz >= line_top[:, None])
                    & (kg.band_hz[:, 1] <= nyquist_hz))
         candidates += _kurtogram_candidates(kg, np.where(allowed, sk, -np.inf), fixed, fs_hz, n)
         top_cell = np.where(allowed.any(axis=1), _first_max(np.where(allowed, sk, -np.inf)), -1)
@@ -205,8 +229,6 @@ def _kurtogram_candidates(kg: Kurtogram, sk: NDArray[np.float64], fallback: NDAr
             overlap = np.abs(kg.centre_hz[cells] - kg.centre_hz[best][:, None]) < kg.width_hz[cells]
             level_sk = np.where(overlap, -np.inf, level_sk)
     return out
-
-
 
 
 def _first_max(values: NDArray[np.float64]) -> NDArray[np.int_]:

@@ -13,7 +13,9 @@ for the demodulation band ``[f_lo, f_hi]``:
    only the difference frequencies ``0..W`` of the band's components.
 
 Hence a record can be analysed only if its Nyquist frequency is at least ``2 f_env``, i.e.
-``fs >= 4 f_env``. For the CWRU 6205 at 1797 rpm with five harmonics and a 5 % slip search
+``fs >= 4 f_env``. Where the rate leaves room, the band also starts above a sound bearing's
+ball-pass harmonics (:func:`ballpass.diagnose.band_selection.band_floor_hz`); that is a
+preference, not a requirement. For the CWRU 6205 at 1797 rpm with five harmonics and a 5 % slip search
 this is about 3.5 kHz (the usual "below about 4 kHz the resonance bands are gone"). The same
 rule holds for the analysis rate: a faster shaft or a bearing with more balls needs a faster
 analysis rate.

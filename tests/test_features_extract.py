@@ -7,6 +7,7 @@ import pandas as pd
 import pytest
 from _synthetic import impulse_records
 
+from ballpass.diagnose.band_selection import BALL_PASS_HARMONICS_BELOW_BAND, band_floor_hz
 from ballpass.diagnose.features import (
     GAIN_DEPENDENT_FEATURES,
     INFO_COLUMNS,
@@ -15,6 +16,7 @@ from ballpass.diagnose.features import (
     feature_names,
     max_shaft_hz,
 )
+from ballpass.diagnose.verdict_checks import EVIDENCE_DB
 from ballpass.errors import InputError
 from ballpass.simulate.catalogue import bearing_by_name
 from ballpass.simulate.kinematics import fault_frequencies
@@ -70,7 +72,8 @@ def test_healthy_records_show_no_dominant_family():
     healthy = features("healthy")
     for family in FAMILY.values():
         assert (healthy[f"{family}_prominence_db"] < 10).all()
-        assert (healthy[f"{family}_clean_dominance_db"].abs() < 8).all()
+        # no family stands over the others (one may fall under them by chance)
+        assert (healthy[f"{family}_clean_dominance_db"] < 8).all()
 
 
 def test_prominence_falls_with_the_snr():
@@ -147,7 +150,9 @@ def test_resampling_from_48_khz_gives_the_native_features():
 
 
 def test_chosen_band_covers_the_resonance():
-    for resonance_hz in (1700.0, 3300.0):
+    # (not much under 2 kHz: at 30 Hz the band floor, 10.5 x BPFO = 1.13 kHz, leaves the
+    # kurtogram no narrow cell around a lower resonance, and the fixed band may win there)
+    for resonance_hz in (2000.0, 3300.0):
         x = impulse_records("outer", GEOMETRY, SHAFT, n_records=N, snr_db=-6.0, resonance_hz=resonance_hz,
                             seed=8)
         table = extract_features(x, FS, SHAFT, GEOMETRY)
@@ -226,3 +231,24 @@ def test_at_the_fastest_shaft_only_the_fixed_band_fits():
     assert np.isfinite(table[feature_names()].to_numpy(dtype=float)).all()
     with pytest.raises(InputError, match="too low"):
         extract_features(x, FS, 1.01 * top, GEOMETRY)
+
+
+def test_ball_pass_harmonics_of_a_sound_bearing_stay_below_the_band():
+    """Varying compliance: tones at 1..9 x BPFO. Two inside the band would beat at BPFO."""
+    bpfo_hz = fault_frequencies(GEOMETRY, SHAFT)["bpfo"]
+    rng = np.random.default_rng(5)
+    t = np.arange(round(FS)) / FS
+    tones = sum(np.sin(2 * np.pi * k * bpfo_hz * t + rng.uniform(0, 2 * np.pi)) for k in range(1, 10))
+    x = 3.0 * tones + rng.standard_normal((N, t.size))
+    table = extract_features(x, FS, SHAFT, GEOMETRY)
+    assert (table.demod_low_hz >= BALL_PASS_HARMONICS_BELOW_BAND * bpfo_hz).all()
+    assert (table.bpfo_prominence_db < EVIDENCE_DB).all()
+
+
+def test_band_floor_rises_above_the_ball_pass_harmonics_only_where_the_rate_leaves_room():
+    line_top = np.array([900.0, 900.0, 900.0])
+    bpfo = np.array([100.0, 350.0, 50.0])
+    floor = band_floor_hz(line_top, bpfo, nyquist_hz=4500.0)
+    assert floor[0] == pytest.approx((BALL_PASS_HARMONICS_BELOW_BAND + 0.5) * 100.0)
+    assert floor[1] == pytest.approx(0.95 * 4500.0 - 900.0)   # a band line_top wide still fits
+    assert floor[2] == 900.0                                 # never under the highest line read
