@@ -12,6 +12,7 @@ the real recordings are what ``ballpass evaluate`` is for.
 
     python bench/other_rigs.py                 # 7 bearings x 3 rates x 3 speeds x 4 types x 3
     python bench/other_rigs.py --seeds 4 --defect-mm 1.0 --jobs 2
+    python bench/other_rigs.py --rpm 300 5400 --duration 8 --seeds 2   # outside the model's speeds
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from ballpass.datasets.sampling import realistic_spec
 from ballpass.diagnose.diagnosis import diagnose_signal
 from ballpass.diagnose.model_store import load_default_model
 from ballpass.diagnose.verdict import UNCERTAIN
+from ballpass.errors import InputError
 from ballpass.simulate.catalogue import CATALOGUE
 from ballpass.simulate.records import synthesize
 
@@ -34,15 +36,22 @@ RATES_HZ = (12_000.0, 25_600.0, 48_000.0)
 RPMS = (900.0, 1800.0, 2700.0)
 FAULTS = ("healthy", "outer", "inner", "ball")
 DURATION_S = 4.0
+REFUSED = "refused"
+"""Verdict column of a record ``diagnose`` refuses (one-line input error)."""
 
 
-def diagnose_case(bearing: str, fs_hz: float, rpm: float, fault: str, seed: int, defect_mm: float) -> dict:
+def diagnose_case(bearing: str, fs_hz: float, rpm: float, fault: str, seed: int, defect_mm: float,
+                  duration_s: float = DURATION_S) -> dict:
     """One simulated record of ``bearing`` diagnosed: its verdict and the model's call."""
     fixed = {"fault": fault, "geometry": CATALOGUE[bearing], "shaft_hz": rpm / 60.0,
              "defect_length_m": 0.0 if fault == "healthy" else defect_mm * 1e-3}
     spec = realistic_spec(fixed, seed)
-    signal = synthesize([spec], fs_hz, DURATION_S)[0]
-    result = diagnose_signal(signal, fs_hz, spec.geometry, load_default_model(), rpm=rpm)
+    signal = synthesize([spec], fs_hz, duration_s)[0]
+    try:
+        result = diagnose_signal(signal, fs_hz, spec.geometry, load_default_model(), rpm=rpm)
+    except InputError:          # e.g. a rate too low for a fast shaft's lines
+        return {"bearing": bearing, "fs_hz": fs_hz, "rpm": rpm, "truth": fault, "seed": seed,
+                "verdict": REFUSED, "model": REFUSED}
     return {"bearing": bearing, "fs_hz": fs_hz, "rpm": rpm, "truth": fault, "seed": seed,
             "verdict": result.verdict, "model": result.fault_type}
 
@@ -51,8 +60,10 @@ def outcome_table(results: pd.DataFrame, by: str) -> pd.DataFrame:
     """Per value of ``by``: records, share right, uncertain and confidently wrong (%)."""
     right = results["verdict"] == results["truth"]
     uncertain = results["verdict"] == UNCERTAIN
-    frame = results.assign(right=right, uncertain=uncertain, wrong=~right & ~uncertain)
-    table = frame.groupby(by)[["right", "uncertain", "wrong"]].mean().mul(100).round(1)
+    refused = results["verdict"] == REFUSED
+    frame = results.assign(right=right, uncertain=uncertain, wrong=~right & ~uncertain & ~refused,
+                           refused=refused)
+    table = frame.groupby(by)[["right", "uncertain", "wrong", "refused"]].mean().mul(100).round(1)
     return table.assign(n=frame.groupby(by).size())
 
 
@@ -60,18 +71,22 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=3, help="records per case")
     parser.add_argument("--defect-mm", type=float, default=0.5, help="defect length, mm")
+    parser.add_argument("--rpm", type=float, nargs="+", default=RPMS, help="shaft speeds, rpm")
+    parser.add_argument("--duration", type=float, default=DURATION_S, help="record length, s")
     parser.add_argument("--jobs", type=int, default=2)
     args = parser.parse_args()
-    cases = list(itertools.product(CATALOGUE, RATES_HZ, RPMS, FAULTS, range(args.seeds)))
+    cases = list(itertools.product(CATALOGUE, RATES_HZ, args.rpm, FAULTS, range(args.seeds)))
     # every case its own seed, so that each draws its own nuisances (slip, resonances, noise...)
     rows = Parallel(n_jobs=args.jobs)(
-        delayed(diagnose_case)(*case[:4], seed, args.defect_mm)
+        delayed(diagnose_case)(*case[:4], seed, args.defect_mm, args.duration)
         for seed, case in enumerate(tqdm(cases, desc="records")))
     results = pd.DataFrame(rows)
     right = (results["verdict"] == results["truth"]).mean()
-    wrong = ((results["verdict"] != results["truth"]) & (results["verdict"] != UNCERTAIN)).mean()
+    wrong = ((results["verdict"] != results["truth"])
+             & ~results["verdict"].isin([UNCERTAIN, REFUSED])).mean()
     print(f"{len(results)} simulated records, {args.defect_mm:g} mm defects: right {right:.1%}, "
-          f"uncertain {(results['verdict'] == UNCERTAIN).mean():.1%}, confidently wrong {wrong:.1%}\n")
+          f"uncertain {(results['verdict'] == UNCERTAIN).mean():.1%}, confidently wrong {wrong:.1%}, "
+          f"refused {(results['verdict'] == REFUSED).mean():.1%}\n")
     for by in ("bearing", "fs_hz", "rpm", "truth"):
         print(outcome_table(results, by).to_string(), end="\n\n")
     print("confusion (rows: truth, columns: verdict):")

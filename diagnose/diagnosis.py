@@ -30,7 +30,6 @@ from scipy.signal import resample_poly
 
 from ..errors import InputError
 from ..simulate.geometry import BearingGeometry
-from ..simulate.kinematics import fault_frequencies
 from .features import envelope_evidence, extract_features
 from .model import IMPULSIVENESS_COLUMN, BearingDiagnosisModel
 from .novelty import novelty
@@ -41,7 +40,7 @@ from .order_tracking import (
     pulse_times,
     speed_marks,
 )
-from .preprocess import MIN_LINE_SPACING_BINS, rational_ratio
+from .preprocess import rational_ratio
 from .readers import read_recording
 from .shaft_speed import (
     MIN_SHAFT_LINES,
@@ -51,6 +50,7 @@ from .shaft_speed import (
     read_shaft_speed,
 )
 from .signal_checks import WHITE_FLATNESS, check_signal, spectral_flatness
+from .speed_scaling import check_recording_holds, in_real_time, time_scale
 from .verdict import UNCERTAIN, Diagnosis, LineEvidence
 from .verdict_checks import FAMILY_OF_FAULT, weigh_baseline, weigh_evidence, weigh_impulsiveness
 
@@ -136,23 +136,12 @@ def _speed_hint(signal: np.ndarray, fs_hz: float, given_hz: float) -> str | None
             f"{found * 60:.0f}")
 
 
-def check_window_resolves(window_s: float, shaft_hz: float, geometry: BearingGeometry) -> None:
-    """Refuse a shaft speed so slow that the model's windows (``window_s`` s) cannot separate
-    the closest envelope lines (a fault harmonic and its cage sideband, FTF apart), whatever
-    the recording's length."""
-    need_s = MIN_LINE_SPACING_BINS / fault_frequencies(geometry, shaft_hz)["ftf"]
-    if need_s > window_s:
-        slowest_rpm = 60.0 * shaft_hz * need_s / window_s
-        raise InputError(f"at {shaft_hz * 60:.0f} rpm the {geometry.name} fault lines are too close "
-                         f"to separate in the model's {window_s:g} s windows (they need {need_s:.3g} "
-                         f"s); this model diagnoses {slowest_rpm:.0f} rpm and faster; train one on "
-                         f"records of at least {need_s:.3g} s (ballpass generate --duration)")
-
-
 def _evidence(signal: np.ndarray, fs_hz: float, shaft_hz: float,
-              geometry: BearingGeometry):
+              geometry: BearingGeometry, scale: float = 1.0):
+    """The envelope evidence of ``signal`` read at ``fs_hz`` and ``shaft_hz`` (Hz, time-scaled
+    by ``scale``), its frequencies in real Hz, and the lines per fault family."""
     limit = round(EVIDENCE_MAX_S * fs_hz)
-    ev = envelope_evidence(signal[:limit], fs_hz, shaft_hz, geometry)
+    ev = in_real_time(envelope_evidence(signal[:limit], fs_hz, shaft_hz, geometry), scale)
     lines = [
         LineEvidence(fault, ev.fault_hz[family], tuple(float(h) for h in ev.harmonics_db[family]),
                      ev.clean_prominence_db[family])
@@ -171,10 +160,12 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     window_s = float(model.metadata_["record_duration_s"])
     warnings = check_signal(signal, fs_hz, min_duration_s=min(window_s, 0.5))
     speed = resolve_speed(signal, fs_hz, rpm, speed_source)
-    windows = windows_of(signal, fs_hz, window_s)
+    scale = time_scale(geometry, speed.shaft_hz, fs_hz, window_s)
+    fs_read, shaft_read = fs_hz * scale, speed.shaft_hz * scale      # as analysed
+    windows = windows_of(signal, fs_read, window_s)
     try:
-        check_window_resolves(window_s, speed.shaft_hz, geometry)
-        features = extract_features(windows, fs_hz, speed.shaft_hz, geometry)
+        check_recording_holds(geometry, speed.shaft_hz, fs_hz, len(signal) / fs_hz, window_s, scale)
+        features = extract_features(windows, fs_read, shaft_read, geometry)
     except InputError:
         if speed.doubt:     # a misread speed, not the recording, is what cannot be analysed
             raise SpeedUnreadable(speed.doubt) from None
@@ -198,7 +189,7 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     elif agreement < MIN_WINDOW_AGREEMENT:
         verdict = UNCERTAIN
         reasons.append(f"only {agreement:.0%} of the windows agree")
-    ev, lines = _evidence(signal, fs_hz, speed.shaft_hz, geometry)
+    ev, lines = _evidence(signal, fs_read, shaft_read, geometry, scale)
     if verdict != UNCERTAIN:
         verdict, reason = weigh_evidence(verdict, lines, ev)
         reasons += [reason] if reason else []
@@ -219,9 +210,9 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         base_fs = baseline_fs_hz or fs_hz
         try:
             check_signal(baseline, base_fs, min_duration_s=min(window_s, 0.5))
-            _, base_lines = _evidence(baseline, base_fs, speed.shaft_hz, geometry)
-            base_features = extract_features(windows_of(baseline, base_fs, window_s), base_fs,
-                                             speed.shaft_hz, geometry)
+            _, base_lines = _evidence(baseline, base_fs * scale, shaft_read, geometry, scale)
+            base_features = extract_features(windows_of(baseline, base_fs * scale, window_s),
+                                             base_fs * scale, shaft_read, geometry)
         except InputError as exc:
             raise InputError(f"its baseline: {exc}") from None
         change = novelty(features, base_features, model.feature_columns)
@@ -241,9 +232,19 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         shaft_source=speed.source, fs_hz=float(fs_hz), analysis_fs_hz=float(ev.analysis_fs_hz),
         duration_s=len(signal) / fs_hz, n_windows=len(windows), window_agreement=agreement,
         bearing=geometry.name, evidence=lines, reasons=reasons, warnings=warnings,
-        notes=[*(notes or []), *([speed.hint] if speed.hint else [])], baseline=baseline_info,
-        envelope=ev, size_skill=skill,
+        notes=[*(notes or []), *([speed.hint] if speed.hint else []), *_scaling_note(scale, speed, window_s)],
+        baseline=baseline_info, envelope=ev, size_skill=skill, time_scale=scale,
     )
+
+
+def _scaling_note(scale: float, speed: Speed, window_s: float) -> list[str]:
+    """Why and how a recording was analysed time-scaled (none if it was not)."""
+    if scale == 1.0:
+        return []
+    limit = "fast for the analysis rate" if scale < 1 else f"slow for the model's {window_s:g} s windows"
+    return [f"the shaft is too {limit}: analysed time-scaled by {scale:.3g}, as at "
+            f"{speed.shaft_hz * scale * 60:.0f} rpm (every line keeps its order; frequencies are "
+            "given in real Hz)"]
 
 
 def resample_to(signal: np.ndarray, fs_hz: float, target_hz: float) -> np.ndarray:

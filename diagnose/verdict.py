@@ -60,6 +60,9 @@ class Diagnosis:
     baseline: dict | None = None
     size_skill: float | None = None
     """The size model's held-out skill for ``fault_type`` (see :data:`MIN_SIZE_SKILL`)."""
+    time_scale: float = 1.0
+    """Factor the recording's time axis was scaled by for the analysis (1: as recorded; see
+    :mod:`~ballpass.diagnose.speed_scaling`)."""
     envelope: Any = field(default=None, repr=False, compare=False)
     """The :class:`~ballpass.diagnose.features.EnvelopeEvidence` behind ``evidence`` (for plots;
     not part of :meth:`to_dict`)."""
@@ -101,8 +104,9 @@ class Diagnosis:
                      f"{self.window_agreement:.0%} agree")
         lines.append(f"  shaft {self.shaft_hz:.2f} Hz ({self.shaft_hz * 60:.0f} rpm, "
                      f"{self.shaft_source}); bearing {self.bearing}; "
-                     f"{self.fs_hz:g} Hz analysed at {self.analysis_fs_hz:g} Hz, "
-                     f"{self.duration_s:.1f} s")
+                     f"{self.fs_hz:g} Hz analysed at {self.analysis_fs_hz:g} Hz"
+                     + (f" time-scaled x{self.time_scale:.3g}" if self.time_scale != 1.0 else "")
+                     + f", {self.duration_s:.1f} s")
         lines.append("  envelope-spectrum evidence (harmonics k=1.. in dB over background):")
         for ev in self.evidence:
             harmonics = " ".join(f"{h:+.1f}" for h in ev.harmonics_db)

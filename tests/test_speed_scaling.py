@@ -1,0 +1,77 @@
+"""Shafts outside what the model's records show, analysed time-scaled (speed_scaling)."""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import numpy as np
+import pytest
+
+from ballpass.diagnose.diagnosis import diagnose_signal
+from ballpass.diagnose.features import max_shaft_hz
+from ballpass.diagnose.model_store import load_default_model
+from ballpass.diagnose.preprocess import ANALYSIS_FS_HZ, MAX_RESAMPLE_DENOMINATOR, MIN_LINE_SPACING_BINS
+from ballpass.diagnose.speed_scaling import time_scale
+from ballpass.errors import InputError
+from ballpass.simulate.catalogue import bearing_by_name
+from ballpass.simulate.kinematics import fault_frequencies, fault_orders
+from ballpass.simulate.records import RecordSpec, Resonance, synthesize
+
+pytestmark = pytest.mark.xdist_group("model")
+
+GEOMETRY = bearing_by_name("6205")
+FASTEST_HZ = max_shaft_hz(GEOMETRY)
+SLOWEST_HZ = MIN_LINE_SPACING_BINS / fault_orders(GEOMETRY).ftf     # 1 s windows
+
+
+@pytest.mark.parametrize("fs_hz", [12_000.0, 25_600.0, 48_000.0])
+@pytest.mark.parametrize("shaft_hz", [1.0, 3.0, 7.0, 15.0, 30.0, 60.0, 100.0, 250.0])
+def test_scaled_shaft_lands_inside_the_range_at_an_exact_resampling_ratio(shaft_hz, fs_hz):
+    s = time_scale(GEOMETRY, shaft_hz, fs_hz, window_s=1.0)
+    if SLOWEST_HZ <= shaft_hz <= 0.97 * FASTEST_HZ:
+        assert s == 1.0
+        return
+    assert SLOWEST_HZ <= s * shaft_hz <= FASTEST_HZ
+    assert (s > 1.0) == (shaft_hz < SLOWEST_HZ)
+    ratio = Fraction(ANALYSIS_FS_HZ / (fs_hz * s)).limit_denominator(MAX_RESAMPLE_DENOMINATOR)
+    assert float(ratio) * fs_hz * s == pytest.approx(ANALYSIS_FS_HZ, rel=1e-12)
+
+
+def _record(fault: str, rpm: float, fs_hz: float, duration_s: float, resonance_hz: float) -> np.ndarray:
+    spec = RecordSpec(fault=fault, geometry=GEOMETRY, shaft_hz=rpm / 60.0, load_n=500.0,
+                      defect_length_m=0.5e-3, resonances=(Resonance(resonance_hz, 0.05),),
+                      snr_db=15.0, slip_jitter=0.01, model="impulse", seed=3)
+    return synthesize([spec], fs_hz, duration_s)[0]
+
+
+@pytest.mark.parametrize(("fault", "rpm", "fs_hz", "duration_s", "resonance_hz"), [
+    ("inner", 6000.0, 48_000.0, 3.0, 6000.0),    # fault lines up to 2.9 kHz: 9 kHz cannot show them
+    ("outer", 150.0, 12_000.0, 12.0, 2500.0),    # cage sidebands 1 Hz apart: 1 s windows cannot
+])
+def test_a_shaft_outside_the_models_range_is_diagnosed_time_scaled(fault, rpm, fs_hz, duration_s,
+                                                                    resonance_hz):
+    x = _record(fault, rpm, fs_hz, duration_s, resonance_hz)
+    result = diagnose_signal(x, fs_hz, GEOMETRY, load_default_model(), rpm=rpm)
+    assert result.verdict == fault
+    assert result.time_scale != 1.0
+    assert any("time-scaled" in note for note in result.notes)
+    # everything reported in real units
+    assert result.shaft_hz == pytest.approx(rpm / 60.0)
+    assert result.fs_hz == fs_hz and result.duration_s == pytest.approx(duration_s)
+    expected = fault_frequencies(GEOMETRY, rpm / 60.0)
+    reported = {ev.family: ev.fundamental_hz for ev in result.evidence}
+    assert reported["outer"] == pytest.approx(expected["bpfo"])
+    assert reported["inner"] == pytest.approx(expected["bpfi"])
+    assert result.envelope.freqs_hz[-1] > 5 * expected["bpfi"]
+
+
+def test_a_slow_shaft_needs_a_record_as_long_as_a_scaled_window():
+    x = _record("outer", 30.0, 12_000.0, 4.0, 2500.0)
+    with pytest.raises(InputError, match=r"at 30 rpm .* windows of .* s are needed; record at least"):
+        diagnose_signal(x, 12_000.0, GEOMETRY, load_default_model(), rpm=30.0)
+
+
+def test_a_fast_shaft_still_needs_the_rate_its_lines_need():
+    x = _record("inner", 6000.0, 9_000.0, 3.0, 2500.0)
+    with pytest.raises(InputError, match=r"sampling rate 9000 Hz is too low .* needs at least"):
+        diagnose_signal(x, 9_000.0, GEOMETRY, load_default_model(), rpm=6000.0)
