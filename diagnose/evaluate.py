@@ -26,7 +26,7 @@ from ..errors import InputError
 from ..simulate.catalogue import bearing_by_name
 from ..simulate.geometry import BearingGeometry
 from .diagnosis import SpeedUnreadable
-from .verdict import UNCERTAIN, Diagnosis
+from .verdict import MIN_SIZE_SKILL, UNCERTAIN, Diagnosis
 
 GEOMETRY_COLUMNS = ("balls", "ball_diameter_mm", "pitch_diameter_mm", "contact_angle_deg")
 REQUIRED_COLUMNS = ("file", "fs_hz", "rpm", "fault", "size_mm", *GEOMETRY_COLUMNS)
@@ -216,9 +216,11 @@ def _outcome(result: Diagnosis | None) -> dict:
     """The evaluation columns of one diagnosis (None: the speed could not be read, no call)."""
     if result is None:
         return {"rpm": math.nan, "verdict": UNCERTAIN, "most_likely": "", "probability": math.nan,
-                "predicted_size_mm": None, "agreement": math.nan, "novelty": math.nan}
+                "predicted_size_mm": None, "size_stated": False, "agreement": math.nan,
+                "novelty": math.nan}
     return {"rpm": result.shaft_hz * 60.0, "verdict": result.verdict, "most_likely": result.fault_type,
             "probability": result.probability, "predicted_size_mm": result.size_mm,
+            "size_stated": result.size_mm is not None and result.size_informative,
             "agreement": result.window_agreement,
             "novelty": result.baseline["novelty"] if result.baseline else math.nan}
 
@@ -262,9 +264,18 @@ def _missing(value) -> bool:
     return value is None or (isinstance(value, float) and math.isnan(value))
 
 
+def _size_caveat(ev: Evaluation) -> str:
+    """A warning when the sizes scored are estimates ``diagnose`` does not state (no skill)."""
+    sized = ev.records["predicted_size_mm"].notna()
+    if not sized.any() or ev.records.loc[sized, "size_stated"].any():
+        return ""
+    return (" (of size estimates diagnose does not state: their held-out skill on simulation is "
+            f"under {MIN_SIZE_SKILL:.0%})")
+
+
 def format_evaluation(ev: Evaluation) -> str:
     """The per-record table, confusion matrix and summary as text."""
-    table = ev.records.copy()
+    table = ev.records.drop(columns="size_stated")     # the summary line says it
     if table["novelty"].isna().all():    # no baselines in this manifest
         table = table.drop(columns="novelty")
     for column, fmt in [("rpm", "{:.0f}"), ("probability", "{:.2f}"), ("predicted_size_mm", "{:.2f}"),
@@ -283,6 +294,6 @@ def format_evaluation(ev: Evaluation) -> str:
         "",
         f"overall accuracy {ev.overall_accuracy:.1%}; uncertain {ev.uncertain_share:.1%}; "
         f"confident wrong calls {ev.confident_wrong}; size MAE {ev.size_mae_mm:.3f} mm; "
-        f"size order concordance {ev.size_order_concordance:.2f}",
+        f"size order concordance {ev.size_order_concordance:.2f}{_size_caveat(ev)}",
     ]
     return "\n".join(parts)

@@ -11,6 +11,7 @@ import pytest
 import scipy.io
 
 from ballpass.cli import diagnose_main, main
+from ballpass.diagnose.evaluate import format_evaluation, summarise
 from ballpass.simulate.catalogue import bearing_by_name
 from ballpass.simulate.records import RecordSpec, Resonance, synthesize
 
@@ -181,6 +182,19 @@ def test_evaluate_on_a_simulated_manifest(tmp_path, small_model_file, capsys):
     pd.DataFrame(rows).drop(columns=geometry).to_csv(tmp_path / "neither.csv", index=False)
     assert main(["evaluate", "--manifest", str(tmp_path / "neither.csv")]) == 2
     assert "lacks the columns balls" in capsys.readouterr().err
+
+
+def test_evaluation_says_when_the_sizes_scored_are_not_stated():
+    def records(stated: bool) -> pd.DataFrame:
+        return pd.DataFrame({
+            "file": ["a", "b"], "truth": ["inner", "inner"], "size_mm": [0.2, 0.5],
+            "rpm": [1797.0, 1797.0], "verdict": ["inner", "inner"], "most_likely": ["inner", "inner"],
+            "probability": [0.9, 0.9], "predicted_size_mm": [0.3, 0.4], "size_stated": [stated, stated],
+            "agreement": [1.0, 1.0], "novelty": [np.nan, np.nan]})
+    unstated, stated = (format_evaluation(summarise(records(flag))) for flag in (False, True))
+    assert "size order concordance 1.00 (of size estimates diagnose does not state" in unstated
+    assert stated.rstrip().endswith("size order concordance 1.00")
+    assert "size_stated" not in stated
 
 
 def test_column_all_diagnoses_every_channel(tmp_path, small_model_file, capsys):
