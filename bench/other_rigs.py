@@ -13,12 +13,14 @@ the real recordings are what ``ballpass evaluate`` is for.
     python bench/other_rigs.py                 # 7 bearings x 3 rates x 3 speeds x 4 types x 3
     python bench/other_rigs.py --seeds 4 --defect-mm 1.0 --jobs 2
     python bench/other_rigs.py --rpm 300 5400 --duration 8 --seeds 2   # outside the model's speeds
+    python bench/other_rigs.py --rates 25600 48000 --resonance-factor 2.5  # rings at 2-10 kHz
 """
 
 from __future__ import annotations
 
 import argparse
 import itertools
+from dataclasses import replace
 
 import pandas as pd
 from joblib import Parallel, delayed
@@ -41,11 +43,14 @@ REFUSED = "refused"
 
 
 def diagnose_case(bearing: str, fs_hz: float, rpm: float, fault: str, seed: int, defect_mm: float,
-                  duration_s: float = DURATION_S) -> dict:
+                  duration_s: float = DURATION_S, resonance_factor: float = 1.0) -> dict:
     """One simulated record of ``bearing`` diagnosed: its verdict and the model's call."""
     fixed = {"fault": fault, "geometry": CATALOGUE[bearing], "shaft_hz": rpm / 60.0,
              "defect_length_m": 0.0 if fault == "healthy" else defect_mm * 1e-3}
     spec = realistic_spec(fixed, seed)
+    if resonance_factor != 1.0:
+        spec = replace(spec, resonances=tuple(replace(r, centre_hz=r.centre_hz * resonance_factor)
+                                              for r in spec.resonances))
     signal = synthesize([spec], fs_hz, duration_s)[0]
     try:
         result = diagnose_signal(signal, fs_hz, spec.geometry, load_default_model(), rpm=rpm)
@@ -73,12 +78,15 @@ def main() -> None:
     parser.add_argument("--defect-mm", type=float, default=0.5, help="defect length, mm")
     parser.add_argument("--rpm", type=float, nargs="+", default=RPMS, help="shaft speeds, rpm")
     parser.add_argument("--duration", type=float, default=DURATION_S, help="record length, s")
+    parser.add_argument("--rates", type=float, nargs="+", default=RATES_HZ, help="sampling rates, Hz")
+    parser.add_argument("--resonance-factor", type=float, default=1.0,
+                        help="multiply every drawn housing resonance frequency by this")
     parser.add_argument("--jobs", type=int, default=2)
     args = parser.parse_args()
-    cases = list(itertools.product(CATALOGUE, RATES_HZ, args.rpm, FAULTS, range(args.seeds)))
+    cases = list(itertools.product(CATALOGUE, args.rates, args.rpm, FAULTS, range(args.seeds)))
     # every case its own seed, so that each draws its own nuisances (slip, resonances, noise...)
     rows = Parallel(n_jobs=args.jobs)(
-        delayed(diagnose_case)(*case[:4], seed, args.defect_mm, args.duration)
+        delayed(diagnose_case)(*case[:4], seed, args.defect_mm, args.duration, args.resonance_factor)
         for seed, case in enumerate(tqdm(cases, desc="records")))
     results = pd.DataFrame(rows)
     right = (results["verdict"] == results["truth"]).mean()

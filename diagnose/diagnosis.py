@@ -50,7 +50,7 @@ from .shaft_speed import (
     read_shaft_speed,
 )
 from .signal_checks import WHITE_FLATNESS, check_signal, spectral_flatness
-from .speed_scaling import check_recording_holds, in_real_time, time_scale
+from .speed_scaling import check_recording_holds, in_real_time, resonance_scale, time_scale
 from .verdict import UNCERTAIN, Diagnosis, LineEvidence
 from .verdict_checks import FAMILY_OF_FAULT, weigh_baseline, weigh_evidence, weigh_impulsiveness
 
@@ -161,6 +161,13 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     warnings = check_signal(signal, fs_hz, min_duration_s=min(window_s, 0.5))
     speed = resolve_speed(signal, fs_hz, rpm, speed_source)
     scale = time_scale(geometry, speed.shaft_hz, fs_hz, window_s)
+    scale_note = _scaling_note(scale, speed, window_s)
+    if scale <= 1.0:
+        high_scale, high_note = resonance_scale(windows_of(signal, fs_hz * scale, window_s), fs_hz * scale,
+                                                speed.shaft_hz * scale, geometry, window_s,
+                                                model.healthy_peak_sk_)
+        if high_note:
+            scale, scale_note = scale * high_scale, [high_note]
     fs_read, shaft_read = fs_hz * scale, speed.shaft_hz * scale      # as analysed
     windows = windows_of(signal, fs_read, window_s)
     try:
@@ -232,7 +239,7 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         shaft_source=speed.source, fs_hz=float(fs_hz), analysis_fs_hz=float(ev.analysis_fs_hz),
         duration_s=len(signal) / fs_hz, n_windows=len(windows), window_agreement=agreement,
         bearing=geometry.name, evidence=lines, reasons=reasons, warnings=warnings,
-        notes=[*(notes or []), *([speed.hint] if speed.hint else []), *_scaling_note(scale, speed, window_s)],
+        notes=[*(notes or []), *([speed.hint] if speed.hint else []), *scale_note],
         baseline=baseline_info, envelope=ev, size_skill=skill, time_scale=scale,
     )
 

@@ -1,4 +1,4 @@
-"""Shafts faster or slower than the model's records can show: analyse the recording time-scaled.
+"""Shafts (or resonances) the model's records cannot show: analyse the recording time-scaled.
 
 The model reads records of ``window_s`` seconds (1 s) at the 9 kHz analysis rate. A shaft so
 fast that its fault lines (five harmonics, sidebands, slip margin) need more than 9 kHz, or so
@@ -14,6 +14,11 @@ frequency back in real Hz.
 What the recording holds still limits what can be read: a fast shaft's lines must be under
 the recording's own rate (the rate rule at the real speed), and a slow shaft needs a record as
 long as one scaled window.
+
+The same scaling serves a recording whose impacts ring only above what the analysis rate
+holds (a 25.6 kHz recording with its bearing resonance at 6 kHz): when its most impulsive band
+up there stands well above every band inside the range and above a sound machine
+(:func:`resonance_scale`), the recording is slowed down until that band fits.
 """
 
 from __future__ import annotations
@@ -21,11 +26,16 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import numpy as np
+from numpy.typing import NDArray
+
 from ..errors import InputError
 from ..simulate.geometry import BearingGeometry
 from ..simulate.kinematics import fault_orders
-from .fault_bands import family_orders, highest_line_order
+from .band_selection import TRIM_FRACTION
+from .fault_bands import FAULT_FAMILIES, family_orders, highest_line_order
 from .features import EnvelopeEvidence, FeatureOptions, max_shaft_hz
+from .kurtogram import WINDOW_LENGTHS, kurtogram
 from .preprocess import ANALYSIS_FS_HZ, MAX_RESAMPLE_DENOMINATOR, MIN_LINE_SPACING_BINS, check_rate
 
 SPEED_MARGIN = 0.97
@@ -45,14 +55,77 @@ def time_scale(geometry: BearingGeometry, shaft_hz: float, fs_hz: float, window_
     so that the resampling to it is exact.
     """
     fastest = SPEED_MARGIN * max_shaft_hz(geometry, analysis_fs_hz, analysis_fs_hz=analysis_fs_hz)
-    slowest = MIN_LINE_SPACING_BINS / (fault_orders(geometry).ftf * window_s) / SPEED_MARGIN
+    slowest = slowest_shaft_hz(geometry, window_s)
     if slowest <= shaft_hz <= fastest:
         return 1.0
-    wanted = (fastest if shaft_hz > fastest else slowest) / shaft_hz
-    # analysis rate / scaled rate, rounded so that the scaled shaft stays inside the range
+    return _exact((fastest if shaft_hz > fastest else slowest) / shaft_hz, fs_hz, analysis_fs_hz)
+
+
+def slowest_shaft_hz(geometry: BearingGeometry, window_s: float) -> float:
+    """The slowest shaft (Hz) whose fault lines and cage sidebands ``window_s`` windows separate."""
+    return MIN_LINE_SPACING_BINS / (fault_orders(geometry).ftf * window_s) / SPEED_MARGIN
+
+
+def _exact(wanted: float, fs_hz: float, analysis_fs_hz: float) -> float:
+    """``wanted`` rounded (towards 1) so that ``analysis_fs_hz / (s fs_hz)`` is a fraction of
+    denominator :data:`~ballpass.diagnose.preprocess.MAX_RESAMPLE_DENOMINATOR`."""
     ratio = analysis_fs_hz / (fs_hz * wanted) * MAX_RESAMPLE_DENOMINATOR
     ratio = math.ceil(ratio) if wanted < 1 else max(math.floor(ratio), 1)
     return analysis_fs_hz * MAX_RESAMPLE_DENOMINATOR / (fs_hz * ratio)
+
+
+RESONANCE_SK_FACTOR = 2.0
+"""How many times more impulsive (spike-trimmed spectral kurtosis) a band above the analysis
+range must be than every band inside it, and than a sound machine, to be brought into it."""
+RESONANCE_TOP_SHARE = 0.9
+"""Share of the analysis range's top (95 % of its Nyquist frequency) where such a band's upper
+edge is put."""
+RESONANCE_WINDOWS = 8
+"""Windows (spread over the recording) whose kurtogram looks for impulsive high bands."""
+
+
+def resonance_scale(windows: NDArray[np.float64], fs_hz: float, shaft_hz: float,
+                    geometry: BearingGeometry, window_s: float, healthy_sk: float,
+                    analysis_fs_hz: float = ANALYSIS_FS_HZ) -> tuple[float, str | None]:
+    """The time scale that brings impacts ringing above the analysis range into it, and a note.
+
+    A recording sampled faster than the analysis rate may hold the impacts' resonance only
+    above the analysis Nyquist frequency. If its most impulsive kurtogram cell there (median
+    over up to :data:`RESONANCE_WINDOWS` windows of ``window_s`` seconds, ``windows`` at
+    ``fs_hz``) is :data:`RESONANCE_SK_FACTOR` times as impulsive as every cell inside the range
+    and as ``healthy_sk`` (a sound machine's), the recording is analysed time-scaled so that the
+    cell's top lands at :data:`RESONANCE_TOP_SHARE` of the range, as long as the shaft stays
+    above :func:`slowest_shaft_hz`. Otherwise ``(1.0, None)``.
+    """
+    top_hz = 0.95 * analysis_fs_hz / 2
+    if fs_hz / 2 <= top_hz / RESONANCE_TOP_SHARE:
+        return 1.0, None
+    count = min(len(windows), RESONANCE_WINDOWS)
+    pick = np.unique(np.linspace(0, len(windows) - 1, count).round().astype(int))
+    x = windows[pick] - windows[pick].mean(axis=1, keepdims=True)
+    orders = family_orders(geometry, 1)
+    opts = FeatureOptions()
+    line_top = float(highest_line_order(orders, opts.harmonics, opts.slip_tolerance)[0]) * shaft_hz
+    lengths = tuple(sorted({max(4, round(n * fs_hz / analysis_fs_hz)) for n in WINDOW_LENGTHS}))
+    fewest_impacts = float(orders[0, :len(FAULT_FAMILIES)].min()) * shaft_hz * x.shape[1] / fs_hz
+    kg = kurtogram(x, fs_hz, lengths, np.full(len(x), np.floor(TRIM_FRACTION * fewest_impacts)))
+    sk = np.median(kg.sk, axis=0)
+    lo, hi = kg.band_hz[:, 0], kg.band_hz[:, 1]
+    usable = (lo >= line_top) & (kg.width_hz >= line_top) & (hi <= 0.95 * fs_hz / 2)
+    inside, above = usable & (hi <= top_hz), usable & (hi > top_hz)
+    if not above.any():
+        return 1.0, None
+    best = int(np.flatnonzero(above)[np.argmax(sk[above])])
+    rival = max(float(sk[inside].max()) if inside.any() else 0.0, healthy_sk)
+    scale = RESONANCE_TOP_SHARE * top_hz / hi[best]
+    if sk[best] < RESONANCE_SK_FACTOR * rival or shaft_hz * scale < slowest_shaft_hz(geometry, window_s):
+        return 1.0, None
+    scale = _exact(scale, fs_hz, analysis_fs_hz)
+    return scale, (f"the most impulsive band, {lo[best]:.0f}-{hi[best]:.0f} Hz (spectral kurtosis "
+                   f"{sk[best]:.2f}; at most {rival:.2f} below {top_hz:.0f} Hz or on a sound machine), "
+                   f"lies above the {analysis_fs_hz:g} Hz analysis: analysed time-scaled by "
+                   f"{scale:.3g}, as at {shaft_hz * scale * 60:.0f} rpm, to bring it in (every line "
+                   "keeps its order; frequencies are given in real Hz)")
 
 
 def check_recording_holds(geometry: BearingGeometry, shaft_hz: float, fs_hz: float,

@@ -75,3 +75,27 @@ def test_a_fast_shaft_still_needs_the_rate_its_lines_need():
     x = _record("inner", 6000.0, 9_000.0, 3.0, 2500.0)
     with pytest.raises(InputError, match=r"sampling rate 9000 Hz is too low .* needs at least"):
         diagnose_signal(x, 9_000.0, GEOMETRY, load_default_model(), rpm=6000.0)
+
+
+def _ringing_at(fault: str, resonance_hz: float, seed: int) -> np.ndarray:
+    spec = RecordSpec(fault=fault, geometry=GEOMETRY, shaft_hz=30.0, load_n=500.0,
+                      defect_length_m=0.5e-3 if fault != "healthy" else 0.0,
+                      resonances=(Resonance(resonance_hz, 0.03),), snr_db=0.0, slip_jitter=0.01,
+                      model="impulse", seed=seed)
+    return synthesize([spec], 25_600.0, 4.0)[0]
+
+
+@pytest.mark.parametrize("fault", ["outer", "inner"])
+def test_impacts_ringing_above_the_analysis_range_are_brought_into_it(fault):
+    result = diagnose_signal(_ringing_at(fault, 6500.0, 5), 25_600.0, GEOMETRY, load_default_model(),
+                             rpm=1800.0)
+    assert result.verdict == fault
+    assert 0.4 < result.time_scale < 0.7          # the 6.5 kHz ring lands under 4.3 kHz
+    assert any("most impulsive band" in note for note in result.notes)
+    assert result.shaft_hz == pytest.approx(30.0)
+
+
+def test_a_sound_machine_recorded_fast_is_not_time_scaled():
+    result = diagnose_signal(_ringing_at("healthy", 6500.0, 5), 25_600.0, GEOMETRY,
+                             load_default_model(), rpm=1800.0)
+    assert result.time_scale == 1.0 and result.verdict == "healthy"
