@@ -160,14 +160,7 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     window_s = float(model.metadata_["record_duration_s"])
     warnings = check_signal(signal, fs_hz, min_duration_s=min(window_s, 0.5))
     speed = resolve_speed(signal, fs_hz, rpm, speed_source)
-    scale = time_scale(geometry, speed.shaft_hz, fs_hz, window_s)
-    scale_note = _scaling_note(scale, speed, window_s)
-    if scale <= 1.0:
-        high_scale, high_note = resonance_scale(windows_of(signal, fs_hz * scale, window_s), fs_hz * scale,
-                                                speed.shaft_hz * scale, geometry, window_s,
-                                                model.healthy_peak_sk_)
-        if high_note:
-            scale, scale_note = scale * high_scale, [high_note]
+    scale, scale_note = _analysis_scale(signal, fs_hz, speed, geometry, window_s, model.healthy_peak_sk_)
     fs_read, shaft_read = fs_hz * scale, speed.shaft_hz * scale      # as analysed
     windows = windows_of(signal, fs_read, window_s)
     try:
@@ -242,6 +235,20 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         notes=[*(notes or []), *([speed.hint] if speed.hint else []), *scale_note],
         baseline=baseline_info, envelope=ev, size_skill=skill, time_scale=scale,
     )
+
+
+def _analysis_scale(signal: np.ndarray, fs_hz: float, speed: Speed, geometry: BearingGeometry,
+                    window_s: float, healthy_sk: float) -> tuple[float, list[str]]:
+    """The time scale the recording is analysed at (:mod:`~ballpass.diagnose.speed_scaling`):
+    the shaft's (too fast or slow for the model), else, for a shaft that is not too slow, the
+    one bringing impacts ringing above the analysis range into it; and the note saying why."""
+    scale = time_scale(geometry, speed.shaft_hz, fs_hz, window_s)
+    if scale <= 1.0:
+        high, note = resonance_scale(windows_of(signal, fs_hz * scale, window_s), fs_hz * scale,
+                                     speed.shaft_hz * scale, geometry, window_s, healthy_sk)
+        if note:
+            return scale * high, [*_scaling_note(scale, speed, window_s), note]
+    return scale, _scaling_note(scale, speed, window_s)
 
 
 def _scaling_note(scale: float, speed: Speed, window_s: float) -> list[str]:
