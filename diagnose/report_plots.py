@@ -219,7 +219,7 @@ def plot_envelope_spectra(evidence: Mapping[str, EnvelopeEvidence], harmonics: i
                                for f in FAULT_FAMILIES)
         ax.text(0.01, 0.97, f"clean prominence\n{prominence}", transform=ax.transAxes, fontsize=7,
                 va="top", bbox={"facecolor": "white", "alpha": 0.8, "lw": 0})
-        ax.set_title(f"{name}: shaft {ev.shaft_hz:.1f} Hz, demodulated {ev.band.band_hz[0, 0]:.0f}-"
+        ax.set_title(f"{name}\nshaft {ev.shaft_hz:.1f} Hz, demodulated {ev.band.band_hz[0, 0]:.0f}-"
                      f"{ev.band.band_hz[0, 1]:.0f} Hz", fontsize=9)
         ax.set_xlabel("envelope frequency, Hz", fontsize=8)
         ax.set_ylabel("dB re background median", fontsize=8)
