@@ -327,6 +327,9 @@ class EnvelopeEvidence:
         over clean harmonics only, and over the best other family.
     harmonics_db : dict of str to ndarray, shape (K,)
         Peak prominence of each harmonic (dB), every family.
+    sidebands_db : dict of str to ndarray, shape (K,)
+        Mean peak prominence (dB) of each harmonic's two modulation sidebands (1 order for
+        ``bpfo`` and ``bpfi``, FTF for ``two_bsf``; 0 for ``ftf``).
     band : BandChoice
         The demodulation band (arrays of length 1).
     freqs_hz, ses, background : ndarray, shape (M,)
@@ -343,6 +346,7 @@ class EnvelopeEvidence:
     clean_prominence_db: dict[str, float]
     dominance_db: dict[str, float]
     harmonics_db: dict[str, NDArray[np.float64]]
+    sidebands_db: dict[str, NDArray[np.float64]]
     band: BandChoice
     freqs_hz: NDArray[np.float64]
     ses: NDArray[np.float64]
@@ -392,6 +396,7 @@ def envelope_evidence(
         clean_prominence_db=per_fault["clean_prominence"],
         dominance_db=per_fault["dominance"],
         harmonics_db={family: dem.lines.peak_db[0, f].copy() for f, family in enumerate(LINE_FAMILIES)},
+        sidebands_db={family: dem.lines.sideband_db[0, f].copy() for f, family in enumerate(LINE_FAMILIES)},
         band=dem.choice,
         freqs_hz=np.arange(dem.ses.shape[1]) * dem.df_hz,
         ses=dem.ses[0],

@@ -44,7 +44,7 @@ def weigh_evidence(verdict: str, lines: list[LineEvidence], ev: EnvelopeEvidence
             return UNCERTAIN, (f"the model sees no fault, but the {strongest.family} lines stand "
                                f"{strongest.prominence_db:.1f} dB over the background")
         return verdict, None
-    given = _prominence_given(verdict, ev)
+    given = own_line_levels(verdict, ev)
     own_db = given.pop(verdict)
     if own_db is None:      # every harmonic on a shaft order: do they stand above the shaft comb?
         own_db, comb_db = _against_shaft_comb(verdict, ev)
@@ -79,14 +79,17 @@ def _against_shaft_comb(verdict: str, ev: EnvelopeEvidence) -> tuple[float, floa
     return float(own.mean()), float(comb.mean())
 
 
-def _prominence_given(verdict: str, ev: EnvelopeEvidence) -> dict[str, float | None]:
+def own_line_levels(verdict: str, ev: EnvelopeEvidence) -> dict[str, float | None]:
     """Per fault class, the mean prominence (dB) of its harmonics off the shaft orders that,
     other than the ``verdict`` family's, are not its lines or sidebands either (None: no such
-    harmonic); "off" and "not" as in the model's clean harmonics (``clean_tolerance``)."""
+    harmonic); "off" and "not" as in the model's clean harmonics (``clean_tolerance``). For a
+    ball call, each of its harmonics counts at the higher of the line and its FTF sidebands."""
     found = np.array([[ev.found_hz[family] / ev.shaft_hz for family in FAULT_FAMILIES]])
     orders = np.array([[ev.fault_hz[family] / ev.shaft_hz for family in LINE_FAMILIES]])
     peaks = np.array([ev.harmonics_db[family] for family in FAULT_FAMILIES])
     explaining = FAULT_FAMILIES.index(FAMILY_OF_FAULT[verdict])
+    if verdict == "ball":   # carried round by the cage: as much in the FTF sidebands as on the line
+        peaks[explaining] = np.maximum(peaks[explaining], ev.sidebands_db["two_bsf"])
     clear = unexplained_harmonics(found, sideband_orders(orders), explaining, peaks.shape[1],
                                   FeatureOptions().clean_tolerance)[0]
     return {FAULT_CLASS[family]: float(peaks[f, clear[f]].mean()) if clear[f].any() else None

@@ -264,9 +264,10 @@ def test_labels_of_the_small_set_cover_every_class(small_training_set):
 
 
 def _evidence_on(found_orders: dict[str, float], harmonics_db: dict[str, list[float]], comb_db: float = 10.0,
-                 shaft_hz=35.0):
+                 shaft_hz=35.0, sidebands_db: dict[str, list[float]] | None = None):
     """Hand-made envelope evidence: each family's comb found at ``found_orders`` (shaft orders),
-    its harmonics read at ``harmonics_db``, and every shaft order standing ``comb_db``."""
+    its harmonics read at ``harmonics_db`` (their sidebands at ``sidebands_db``, default 0), and
+    every shaft order standing ``comb_db``."""
     families = {"outer": "bpfo", "inner": "bpfi", "ball": "two_bsf"}
     freqs = np.arange(0.0, 1500.0, 0.25)
     ses = np.ones_like(freqs)
@@ -277,6 +278,8 @@ def _evidence_on(found_orders: dict[str, float], harmonics_db: dict[str, list[fl
         found_hz={families[f]: o * shaft_hz for f, o in found_orders.items()},
         prominence_db={}, clean_prominence_db={}, dominance_db={},
         harmonics_db={families[f]: np.array(db) for f, db in harmonics_db.items()},
+        sidebands_db={families[f]: np.array((sidebands_db or {}).get(f, np.zeros(len(db))), dtype=float)
+                      for f, db in harmonics_db.items()},
         band=None, freqs_hz=freqs, ses=ses, background=np.ones_like(freqs), analysis_fs_hz=9000.0)
     lines = [LineEvidence(f, found_orders[f] * shaft_hz, tuple(db), float(np.mean(db)))
              for f, db in harmonics_db.items()]
@@ -309,3 +312,19 @@ def test_a_fault_call_is_uncertain_when_another_family_stands_higher_unexplained
                             {"outer": [9, 8, 7, 6, 5], "inner": [5] * 5, "ball": [5] * 5})
     verdict, reason = weigh_evidence("outer", weak, ev)
     assert verdict == UNCERTAIN and "outer lines stand only 7.3 dB" in reason   # k = 1, 2, 5 clear
+
+
+def test_a_ball_call_counts_the_cage_sidebands_of_its_lines():
+    """A ball defect is carried round by the cage: its 2 x BSF lines may hold less than their
+    FTF sidebands. Off the shaft orders, weak carriers with strong sidebands back the call."""
+    found = {"outer": 3.3, "inner": 5.6, "ball": 4.45}
+    carriers = {"outer": [4, 3, 5, 4, 3], "inner": [5, 4, 3, 4, 5], "ball": [9, 8, 10, 9, 8]}
+    lines, ev = _evidence_on(found, carriers, comb_db=0.0, sidebands_db={"ball": [20, 18, 17, 16, 15]})
+    assert weigh_evidence("ball", lines, ev) == ("ball", None)
+    lines, ev = _evidence_on(found, carriers, comb_db=0.0, sidebands_db={"ball": [6, 5, 6, 5, 4]})
+    verdict, reason = weigh_evidence("ball", lines, ev)
+    assert verdict == UNCERTAIN and "ball lines stand only" in reason
+    # the sidebands count for a ball call only: an outer call is not backed by them
+    lines, ev = _evidence_on(found, {**carriers, "outer": [9, 8, 10, 9, 8]}, comb_db=0.0,
+                             sidebands_db={"outer": [20, 18, 17, 16, 15]})
+    assert weigh_evidence("outer", lines, ev)[0] == UNCERTAIN
