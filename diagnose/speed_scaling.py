@@ -67,8 +67,9 @@ def slowest_shaft_hz(geometry: BearingGeometry, window_s: float) -> float:
 
 
 def _exact(wanted: float, fs_hz: float, analysis_fs_hz: float) -> float:
-    """``wanted`` rounded (towards 1) so that ``analysis_fs_hz / (s fs_hz)`` is a fraction of
-    denominator :data:`~ballpass.diagnose.preprocess.MAX_RESAMPLE_DENOMINATOR`."""
+    """``wanted`` rounded away from 1 (so that a scaled shaft stays inside the range) to where
+    ``analysis_fs_hz / (s fs_hz)`` is a fraction of denominator
+    :data:`~ballpass.diagnose.preprocess.MAX_RESAMPLE_DENOMINATOR`."""
     ratio = analysis_fs_hz / (fs_hz * wanted) * MAX_RESAMPLE_DENOMINATOR
     ratio = math.ceil(ratio) if wanted < 1 else max(math.floor(ratio), 1)
     return analysis_fs_hz * MAX_RESAMPLE_DENOMINATOR / (fs_hz * ratio)
