@@ -255,7 +255,8 @@ def _scaling_note(scale: float, speed: Speed, window_s: float) -> list[str]:
     """Why and how a recording was analysed time-scaled (none if it was not)."""
     if scale == 1.0:
         return []
-    limit = "fast for the analysis rate" if scale < 1 else f"slow for the model's {window_s:g} s windows"
+    limit = ("fast for the analysis rate (for its fault lines, or for a band above its ball-pass "
+             "harmonics)" if scale < 1 else f"slow for the model's {window_s:g} s windows")
     return [f"the shaft is too {limit}: analysed time-scaled by {scale:.3g}, as at "
             f"{speed.shaft_hz * scale * 60:.0f} rpm (every line keeps its order; frequencies are "
             "given in real Hz)"]

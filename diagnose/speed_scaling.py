@@ -32,7 +32,7 @@ from numpy.typing import NDArray
 from ..errors import InputError
 from ..simulate.geometry import BearingGeometry
 from ..simulate.kinematics import fault_orders
-from .band_selection import TRIM_FRACTION
+from .band_selection import BALL_PASS_HARMONICS_BELOW_BAND, TRIM_FRACTION
 from .fault_bands import FAULT_FAMILIES, family_orders, highest_line_order
 from .features import EnvelopeEvidence, FeatureOptions, max_shaft_hz
 from .kurtogram import WINDOW_LENGTHS, kurtogram
@@ -56,9 +56,25 @@ def time_scale(geometry: BearingGeometry, shaft_hz: float, fs_hz: float, window_
     """
     fastest = SPEED_MARGIN * max_shaft_hz(geometry, analysis_fs_hz, analysis_fs_hz=analysis_fs_hz)
     slowest = slowest_shaft_hz(geometry, window_s)
-    if slowest <= shaft_hz <= fastest:
-        return 1.0
-    return _exact((fastest if shaft_hz > fastest else slowest) / shaft_hz, fs_hz, analysis_fs_hz)
+    if shaft_hz < slowest:
+        return _exact(slowest / shaft_hz, fs_hz, analysis_fs_hz)
+    wanted = min(1.0, fastest / shaft_hz)
+    # slower still, down to where the band clears the ball-pass harmonics, if the recording's
+    # own rate fills the analysis range at that scale
+    roomy = SPEED_MARGIN * _floor_fits_shaft_hz(geometry, analysis_fs_hz)
+    if shaft_hz * wanted > roomy and fs_hz * wanted > analysis_fs_hz:
+        wanted = max(roomy / shaft_hz, analysis_fs_hz / fs_hz)
+    return 1.0 if wanted == 1.0 else _exact(wanted, fs_hz, analysis_fs_hz)
+
+
+def _floor_fits_shaft_hz(geometry: BearingGeometry, analysis_fs_hz: float) -> float:
+    """The fastest shaft (Hz) at which a band as wide as the highest line read still fits above
+    the ball-pass harmonics (:func:`~ballpass.diagnose.band_selection.band_floor_hz`)."""
+    opts = FeatureOptions()
+    orders = family_orders(geometry, 1)
+    top = float(highest_line_order(orders, opts.harmonics, opts.slip_tolerance)[0])
+    floor = (BALL_PASS_HARMONICS_BELOW_BAND + 0.5) * float(orders[0, 0])
+    return 0.95 * analysis_fs_hz / 2 / (max(floor, top) + top)
 
 
 def slowest_shaft_hz(geometry: BearingGeometry, window_s: float) -> float:

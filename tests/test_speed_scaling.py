@@ -7,7 +7,9 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
+from ballpass.diagnose.band_selection import BALL_PASS_HARMONICS_BELOW_BAND
 from ballpass.diagnose.diagnosis import diagnose_signal
+from ballpass.diagnose.fault_bands import family_orders, highest_line_order
 from ballpass.diagnose.features import max_shaft_hz
 from ballpass.diagnose.model_store import load_default_model
 from ballpass.diagnose.preprocess import ANALYSIS_FS_HZ, MAX_RESAMPLE_DENOMINATOR, MIN_LINE_SPACING_BINS
@@ -20,19 +22,28 @@ from ballpass.simulate.records import RecordSpec, Resonance, synthesize
 pytestmark = pytest.mark.xdist_group("model")
 
 GEOMETRY = bearing_by_name("6205")
+BPFO_ORDER = fault_orders(GEOMETRY).bpfo
+TOP_ORDER = float(highest_line_order(family_orders(GEOMETRY, 1), 5, 0.05)[0])
 FASTEST_HZ = max_shaft_hz(GEOMETRY)
 SLOWEST_HZ = MIN_LINE_SPACING_BINS / fault_orders(GEOMETRY).ftf     # 1 s windows
 
 
-@pytest.mark.parametrize("fs_hz", [12_000.0, 25_600.0, 48_000.0])
-@pytest.mark.parametrize("shaft_hz", [1.0, 3.0, 7.0, 15.0, 30.0, 60.0, 100.0, 250.0])
+@pytest.mark.parametrize("fs_hz", [9_000.0, 12_000.0, 25_600.0, 48_000.0])
+@pytest.mark.parametrize("shaft_hz", [1.0, 3.0, 7.0, 15.0, 30.0, 60.0, 66.0, 100.0, 250.0])
 def test_scaled_shaft_lands_inside_the_range_at_an_exact_resampling_ratio(shaft_hz, fs_hz):
     s = time_scale(GEOMETRY, shaft_hz, fs_hz, window_s=1.0)
-    if SLOWEST_HZ <= shaft_hz <= 0.97 * FASTEST_HZ:
+    # the band clears 10.5 x BPFO under 0.95 x 4.5 kHz up to here (band_floor_hz)
+    roomy_hz = 0.97 * 0.95 * ANALYSIS_FS_HZ / 2 / ((BALL_PASS_HARMONICS_BELOW_BAND + 0.5) * BPFO_ORDER
+                                                   + TOP_ORDER)
+    rate_cannot_fill = fs_hz <= ANALYSIS_FS_HZ
+    if SLOWEST_HZ <= shaft_hz <= roomy_hz or (roomy_hz < shaft_hz <= 0.97 * FASTEST_HZ and rate_cannot_fill):
         assert s == 1.0
         return
     assert SLOWEST_HZ <= s * shaft_hz <= FASTEST_HZ
     assert (s > 1.0) == (shaft_hz < SLOWEST_HZ)
+    if s < 1.0:     # no slower than the band floor needs, nor than the recording's rate fills
+        assert s * shaft_hz <= roomy_hz * (1 + 1e-3) or s * fs_hz <= ANALYSIS_FS_HZ * (1 + 1e-3)
+        assert s * fs_hz >= ANALYSIS_FS_HZ * (1 - 1e-3) or s * shaft_hz >= roomy_hz * (1 - 1e-3)
     ratio = Fraction(ANALYSIS_FS_HZ / (fs_hz * s)).limit_denominator(MAX_RESAMPLE_DENOMINATOR)
     assert float(ratio) * fs_hz * s == pytest.approx(ANALYSIS_FS_HZ, rel=1e-12)
 
