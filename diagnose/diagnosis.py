@@ -287,8 +287,10 @@ def diagnose_file(path: Path, model: BearingDiagnosisModel, *, geometry: Bearing
     if rpm is None and rec.stored_rpm is not None and rec.stored_rpm[1] > 0:
         rpm, source = rec.stored_rpm[1], f"from the file's {rec.stored_rpm[0]}"
     channel = _SpeedChannel(tacho, pulses_per_rev, speed_column)
+    notes = list(rec.notes)
     if channel.column is not None:
-        tracked = _order_tracked(rec, path, fs_hz, channel)
+        tracked, channel_notes = _order_tracked(rec, path, fs_hz, channel)
+        notes += channel_notes
         signal, rpm = tracked.signal, tracked.shaft_hz * 60.0
         low, high = (hz * 60.0 for hz in tracked.speed_range_hz)
         source = (f"mean of the {channel.describe()}, {low:.0f}-{high:.0f} rpm over the record, "
@@ -301,10 +303,10 @@ def diagnose_file(path: Path, model: BearingDiagnosisModel, *, geometry: Bearing
         baseline, baseline_fs = base.signal, base.fs_hz
         if channel.column is not None:
             baseline = _order_tracked(base, baseline_path, baseline_fs_hz or fs_hz, channel,
-                                      shaft_hz=rpm / 60.0).signal
+                                      shaft_hz=rpm / 60.0)[0].signal
     try:
         return diagnose_signal(signal, fs, geometry, model, rpm=rpm, source=str(path),
-                               baseline=baseline, baseline_fs_hz=baseline_fs, notes=list(rec.notes),
+                               baseline=baseline, baseline_fs_hz=baseline_fs, notes=notes,
                                speed_source=source)
     except InputError as exc:   # name the file: the signal checks do not know it
         raise type(exc)(f"{path}: {exc}") from None
@@ -342,18 +344,21 @@ class _SpeedChannel:
 
 
 def _order_tracked(rec, path: Path, fs_hz: float | None, channel: _SpeedChannel,
-                   shaft_hz: float | None = None) -> TrackedSignal:
-    """``rec`` resampled to uniform shaft angle with the file's tacho or speed ``channel``."""
+                   shaft_hz: float | None = None) -> tuple[TrackedSignal, list[str]]:
+    """``rec`` resampled to uniform shaft angle with the file's tacho or speed ``channel``, and
+    a note if that channel was sampled at another rate (taken to span the same time)."""
     values = read_recording(path, fs_hz=fs_hz, column=channel.column).signal
-    if values.size != rec.signal.size:
-        raise InputError(f"{path}: the {channel.describe()} has {values.size} samples, the signal "
-                         f"{rec.signal.size}; give a channel recorded with the signal")
+    rate, notes = rec.fs_hz, []
+    if values.size != rec.signal.size:     # e.g. Paderborn: speed at 4 kHz beside 64 kHz vibration
+        rate = rec.fs_hz * values.size / rec.signal.size
+        notes.append(f"the {channel.describe()} holds {values.size} samples, the signal "
+                     f"{rec.signal.size}: taken as recorded over the same time, at {rate:g} Hz")
     try:
         if channel.tacho is not None:
-            marks, per_rev = pulse_times(values, rec.fs_hz), channel.pulses_per_rev
+            marks, per_rev = pulse_times(values, rate), channel.pulses_per_rev
         else:
-            marks, per_rev = speed_marks(values, rec.fs_hz), SPEED_MARKS_PER_REV
-        return angular_resample(rec.signal, rec.fs_hz, marks, per_rev, shaft_hz=shaft_hz)
+            marks, per_rev = speed_marks(values, rate), SPEED_MARKS_PER_REV
+        return angular_resample(rec.signal, rec.fs_hz, marks, per_rev, shaft_hz=shaft_hz), notes
     except InputError as exc:
         raise InputError(f"{path}: {exc}") from None
 

@@ -6,6 +6,7 @@ import json
 
 import numpy as np
 import pytest
+import scipy.io
 from scipy.signal import periodogram
 
 from ballpass.cli import diagnose_main
@@ -163,3 +164,18 @@ def test_a_run_up_is_diagnosed_with_a_speed_channel(ramp_csv, tmp_path, small_mo
 def test_ppr_without_a_tacho_is_refused(ramp_csv, capsys):
     assert diagnose_main([str(ramp_csv), "--bearing", "6205", "--rpm", "1500", "--ppr", "4"]) == 2
     assert "give it with --tacho" in capsys.readouterr().err
+
+
+@pytest.mark.xdist_group("model")
+def test_a_speed_channel_at_a_lower_rate_spans_the_same_time(ramp_csv, tmp_path, small_model_file, capsys):
+    """As in Paderborn files: the speed variable sampled 8 times slower than the vibration."""
+    table = np.loadtxt(ramp_csv, delimiter=",", skiprows=1)
+    slow_t = table[::8, 0]
+    scipy.io.savemat(tmp_path / "run.mat", {"accel": table[:, 1],
+                                             "rpm": 60.0 * (20.0 + 10.0 / 6.0 * slow_t)})
+    assert diagnose_main([str(tmp_path / "run.mat"), "--fs", str(FS), "--bearing", "6205", "--column",
+                          "accel", "--speed-column", "rpm", "--model", str(small_model_file),
+                          "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["verdict"] == "outer" and result["shaft_hz"] == pytest.approx(25.0, rel=0.02)
+    assert any("taken as recorded over the same time" in note for note in result["notes"])
