@@ -40,7 +40,7 @@ from .order_tracking import (
     pulse_times,
     speed_marks,
 )
-from .preprocess import rational_ratio
+from .preprocess import ANALYSIS_FS_HZ, rational_ratio
 from .readers import read_recording
 from .shaft_speed import (
     MIN_SHAFT_LINES,
@@ -257,9 +257,11 @@ def _scaling_note(scale: float, speed: Speed, window_s: float) -> list[str]:
         return []
     limit = ("fast for the analysis rate (for its fault lines, or for a band above its ball-pass "
              "harmonics)" if scale < 1 else f"slow for the model's {window_s:g} s windows")
+    covered = (f"; only what the recording holds below {ANALYSIS_FS_HZ / 2 / scale:.0f} Hz is read"
+               if scale > 1 else "")
     return [f"the shaft is too {limit}: analysed time-scaled by {scale:.3g}, as at "
             f"{speed.shaft_hz * scale * 60:.0f} rpm (every line keeps its order; frequencies are "
-            "given in real Hz)"]
+            f"given in real Hz){covered}"]
 
 
 def resample_to(signal: np.ndarray, fs_hz: float, target_hz: float) -> np.ndarray:

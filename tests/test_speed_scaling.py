@@ -66,6 +66,9 @@ def test_a_shaft_outside_the_models_range_is_diagnosed_time_scaled(fault, rpm, f
     assert result.verdict == fault
     assert result.time_scale != 1.0
     assert any("time-scaled" in note for note in result.notes)
+    if result.time_scale > 1:       # slowed: the scaled range reaches less far in real Hz
+        limit_hz = ANALYSIS_FS_HZ / 2 / result.time_scale
+        assert any(f"below {limit_hz:.0f} Hz is read" in note for note in result.notes)
     # everything reported in real units
     assert result.shaft_hz == pytest.approx(rpm / 60.0)
     assert result.fs_hz == fs_hz and result.duration_s == pytest.approx(duration_s)
