@@ -54,11 +54,11 @@ def diagnose_case(bearing: str, fs_hz: float, rpm: float, fault: str, seed: int,
     signal = synthesize([spec], fs_hz, duration_s)[0]
     try:
         result = diagnose_signal(signal, fs_hz, spec.geometry, load_default_model(), rpm=rpm)
+        verdict, model = result.verdict, result.fault_type
     except InputError:          # e.g. a rate too low for a fast shaft's lines
-        return {"bearing": bearing, "fs_hz": fs_hz, "rpm": rpm, "truth": fault, "seed": seed,
-                "verdict": REFUSED, "model": REFUSED}
+        verdict = model = REFUSED
     return {"bearing": bearing, "fs_hz": fs_hz, "rpm": rpm, "truth": fault, "seed": seed,
-            "verdict": result.verdict, "model": result.fault_type}
+            "verdict": verdict, "model": model}
 
 
 def outcome_table(results: pd.DataFrame, by: str) -> pd.DataFrame:

@@ -104,8 +104,27 @@ def band_floor_hz(line_top_hz: NDArray[np.float64], bpfo_hz: NDArray[np.float64]
     ball-pass harmonics.
     """
     room = 0.95 * nyquist_hz - line_top_hz
-    wanted = (BALL_PASS_HARMONICS_BELOW_BAND + 0.5) * bpfo_hz
-    return np.maximum(line_top_hz, np.minimum(wanted, room))
+    return np.maximum(line_top_hz, np.minimum(_ball_pass_floor(bpfo_hz), room))
+
+
+def floor_fits_shaft_hz(bpfo_order: float, line_top_order: float, nyquist_hz: float) -> float:
+    """The fastest shaft (Hz) at which :func:`band_floor_hz` still rises above the ball-pass
+    harmonics: a band ``line_top_order`` orders wide fits above them under ``0.95 nyquist_hz``."""
+    return 0.95 * nyquist_hz / (max(_ball_pass_floor(bpfo_order), line_top_order) + line_top_order)
+
+
+def _ball_pass_floor(bpfo: NDArray[np.float64] | float) -> NDArray[np.float64] | float:
+    """Just above the first :data:`BALL_PASS_HARMONICS_BELOW_BAND` ball-pass harmonics (same unit)."""
+    return (BALL_PASS_HARMONICS_BELOW_BAND + 0.5) * bpfo
+
+
+def trim_events(orders: NDArray[np.float64], shaft_hz: NDArray[np.float64], n_samples: int,
+                fs_hz: float) -> NDArray[np.float64]:
+    """Events per record the kurtogram's spike guard trims: :data:`TRIM_FRACTION` of the fewest
+    fault impacts a record of ``n_samples`` at ``fs_hz`` can hold (``orders`` (N, 4),
+    ``shaft_hz`` (N,) Hz)."""
+    fewest_impacts = orders[:, : len(FAULT_FAMILIES)].min(axis=1) * shaft_hz * n_samples / fs_hz
+    return np.floor(TRIM_FRACTION * fewest_impacts)
 
 
 def select_and_demodulate(
@@ -156,8 +175,7 @@ def select_and_demodulate(
     usable = tuple(w for w in window_lengths
                    if 2.0 * fs_hz / w >= line_top.min() and floor.min() + 2.0 * fs_hz / w <= nyquist_hz)
     if usable:
-        fewest_impacts = orders[:, : len(FAULT_FAMILIES)].min(axis=1) * shaft_hz * n / fs_hz
-        kg = kurtogram(x, fs_hz, usable, np.floor(TRIM_FRACTION * fewest_impacts))
+        kg = kurtogram(x, fs_hz, usable, trim_events(orders, shaft_hz, n, fs_hz))
         sk = kg.sk
         # cells start at the floor or above (one cut at the floor keeps the harmonics just
         # under it in the skirt of its filter)

@@ -220,7 +220,7 @@ def _outcome(result: Diagnosis | None) -> dict:
                 "novelty": math.nan}
     return {"rpm": result.shaft_hz * 60.0, "verdict": result.verdict, "most_likely": result.fault_type,
             "probability": result.probability, "predicted_size_mm": result.size_mm,
-            "size_stated": result.size_mm is not None and result.size_informative,
+            "size_stated": result.size_informative,
             "agreement": result.window_agreement,
             "novelty": result.baseline["novelty"] if result.baseline else math.nan}
 

@@ -158,8 +158,14 @@ def max_shaft_hz(geometry: BearingGeometry, fs_hz: float = ANALYSIS_FS_HZ, **opt
         training-set generator should stay below it.
     """
     opts = FeatureOptions(**options)
-    top_order = highest_line_order(family_orders(geometry, 1), opts.harmonics, opts.slip_tolerance)[0]
-    return float(min(fs_hz, opts.analysis_fs_hz) / required_rate_hz(top_order))
+    return float(min(fs_hz, opts.analysis_fs_hz) / required_rate_hz(top_line_order(geometry, **options)))
+
+
+def top_line_order(geometry: BearingGeometry, **options) -> float:
+    """Highest envelope-spectrum order read for ``geometry`` (harmonic, sideband, slip), with
+    :class:`FeatureOptions` ``options``."""
+    opts = FeatureOptions(**options)
+    return float(highest_line_order(family_orders(geometry, 1), opts.harmonics, opts.slip_tolerance)[0])
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,8 @@ ball-pass harmonics (:func:`ballpass.diagnose.band_selection.band_floor_hz`); th
 preference, not a requirement. For the CWRU 6205 at 1797 rpm with five harmonics and a 5 % slip search
 this is about 3.5 kHz (the usual "below about 4 kHz the resonance bands are gone"). The same
 rule holds for the analysis rate: a faster shaft or a bearing with more balls needs a faster
-analysis rate.
+analysis rate (``diagnose`` analyses such a recording time-scaled instead,
+:mod:`ballpass.diagnose.speed_scaling`).
 """
 
 from __future__ import annotations

@@ -32,9 +32,9 @@ from numpy.typing import NDArray
 from ..errors import InputError
 from ..simulate.geometry import BearingGeometry
 from ..simulate.kinematics import fault_orders
-from .band_selection import BALL_PASS_HARMONICS_BELOW_BAND, TRIM_FRACTION
-from .fault_bands import FAULT_FAMILIES, family_orders, highest_line_order
-from .features import EnvelopeEvidence, FeatureOptions, max_shaft_hz
+from .band_selection import floor_fits_shaft_hz, trim_events
+from .fault_bands import family_orders
+from .features import EnvelopeEvidence, max_shaft_hz, top_line_order
 from .kurtogram import WINDOW_LENGTHS, kurtogram
 from .preprocess import ANALYSIS_FS_HZ, MAX_RESAMPLE_DENOMINATOR, MIN_LINE_SPACING_BINS, check_rate
 
@@ -61,20 +61,11 @@ def time_scale(geometry: BearingGeometry, shaft_hz: float, fs_hz: float, window_
     wanted = min(1.0, fastest / shaft_hz)
     # slower still, down to where the band clears the ball-pass harmonics, if the recording's
     # own rate fills the analysis range at that scale
-    roomy = SPEED_MARGIN * _floor_fits_shaft_hz(geometry, analysis_fs_hz)
+    roomy = SPEED_MARGIN * floor_fits_shaft_hz(fault_orders(geometry).bpfo, top_line_order(geometry),
+                                               analysis_fs_hz / 2)
     if shaft_hz * wanted > roomy and fs_hz * wanted > analysis_fs_hz:
         wanted = max(roomy / shaft_hz, analysis_fs_hz / fs_hz)
     return 1.0 if wanted == 1.0 else _exact(wanted, fs_hz, analysis_fs_hz)
-
-
-def _floor_fits_shaft_hz(geometry: BearingGeometry, analysis_fs_hz: float) -> float:
-    """The fastest shaft (Hz) at which a band as wide as the highest line read still fits above
-    the ball-pass harmonics (:func:`~ballpass.diagnose.band_selection.band_floor_hz`)."""
-    opts = FeatureOptions()
-    orders = family_orders(geometry, 1)
-    top = float(highest_line_order(orders, opts.harmonics, opts.slip_tolerance)[0])
-    floor = (BALL_PASS_HARMONICS_BELOW_BAND + 0.5) * float(orders[0, 0])
-    return 0.95 * analysis_fs_hz / 2 / (max(floor, top) + top)
 
 
 def slowest_shaft_hz(geometry: BearingGeometry, window_s: float) -> float:
@@ -120,12 +111,10 @@ def resonance_scale(windows: NDArray[np.float64], fs_hz: float, shaft_hz: float,
     count = min(len(windows), RESONANCE_WINDOWS)
     pick = np.unique(np.linspace(0, len(windows) - 1, count).round().astype(int))
     x = windows[pick] - windows[pick].mean(axis=1, keepdims=True)
-    orders = family_orders(geometry, 1)
-    opts = FeatureOptions()
-    line_top = float(highest_line_order(orders, opts.harmonics, opts.slip_tolerance)[0]) * shaft_hz
+    line_top = top_line_order(geometry) * shaft_hz
     lengths = tuple(sorted({max(4, round(n * fs_hz / analysis_fs_hz)) for n in WINDOW_LENGTHS}))
-    fewest_impacts = float(orders[0, :len(FAULT_FAMILIES)].min()) * shaft_hz * x.shape[1] / fs_hz
-    kg = kurtogram(x, fs_hz, lengths, np.full(len(x), np.floor(TRIM_FRACTION * fewest_impacts)))
+    orders = family_orders(geometry, len(x))
+    kg = kurtogram(x, fs_hz, lengths, trim_events(orders, np.full(len(x), shaft_hz), x.shape[1], fs_hz))
     sk = np.median(kg.sk, axis=0)
     lo, hi = kg.band_hz[:, 0], kg.band_hz[:, 1]
     usable = (lo >= line_top) & (kg.width_hz >= line_top) & (hi <= 0.95 * fs_hz / 2)
@@ -149,9 +138,7 @@ def check_recording_holds(geometry: BearingGeometry, shaft_hz: float, fs_hz: flo
                           duration_s: float, window_s: float, scale: float) -> None:
     """Refuse a recording (``fs_hz`` Hz, ``duration_s`` s) that cannot show the fault lines of a
     shaft at ``shaft_hz`` (Hz), analysed time-scaled by ``scale`` in ``window_s`` windows."""
-    opts = FeatureOptions()
-    top_hz = highest_line_order(family_orders(geometry, 1), opts.harmonics, opts.slip_tolerance) * shaft_hz
-    check_rate(fs_hz, top_hz, "sampling rate")
+    check_rate(fs_hz, top_line_order(geometry) * shaft_hz, "sampling rate")
     need_s = window_s * scale
     if scale > 1.0 and duration_s < need_s:
         raise InputError(
