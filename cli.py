@@ -334,7 +334,8 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     def diagnose(path, *, rpm, **options):
         return diagnose_file(path, model, rpm="auto" if args.rpm_auto else rpm, **options)
 
-    result = evaluate_manifest(args.manifest, diagnose, resample_hz=args.resample)
+    result = evaluate_manifest(args.manifest, diagnose, resample_hz=args.resample,
+                               progress=not args.quiet)
     if args.json:
         print(json.dumps(result.to_dict(), sort_keys=True, allow_nan=False))
     else:
@@ -353,6 +354,7 @@ def _add_evaluate(sub) -> None:
                         "from the manifest")
     p.add_argument("--model", type=Path, default=None, help="a .skops model (default: shipped)")
     p.add_argument("--json", action="store_true", help="print JSON")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_evaluate)
 
 

@@ -1,14 +1,19 @@
 """Evaluate the diagnosis on labelled recordings listed in a manifest CSV.
 
 The manifest has one row per recording with the columns ``file`` (relative to the manifest's
-folder), ``fs_hz``, ``rpm``, ``fault`` (healthy/outer/inner/ball), ``size_mm`` and the geometry
-``balls``, ``ball_diameter_mm``, ``pitch_diameter_mm``, ``contact_angle_deg``; other columns are
-ignored (``bearing`` names the geometry in the report). Optional: ``baseline``, a recording of
-the same machine in good condition (relative to the manifest's folder; empty for none), and
-``baseline_fs_hz``, its rate if it differs from ``fs_hz`` and its file does not say. The whole
-manifest is checked before the first recording is diagnosed: every listed file exists, every
-number is one, every geometry can exist; a problem is reported with its line. An empty
-``size_mm`` means the size is unknown.
+folder), ``fs_hz``, ``rpm``, ``fault`` (healthy/outer/inner/ball, in any case; the common
+synonyms of :data:`FAULT_SYNONYMS` too), ``size_mm`` and the geometry ``balls``,
+``ball_diameter_mm``, ``pitch_diameter_mm``, ``contact_angle_deg``; other columns are ignored
+(``bearing`` names the geometry in the report). Optional: ``baseline``, a recording of the same
+machine in good condition (relative to the manifest's folder; empty for none), and
+``baseline_fs_hz``, its rate if it differs from ``fs_hz`` and its file does not say.
+
+The whole manifest is checked before the first recording is diagnosed: every listed file exists,
+every number is one, every geometry can exist; a problem is reported with its line. Empty cells
+mean "unknown": an empty ``size_mm`` is not scored, an empty ``rpm`` is read from the signal
+(as ``--rpm auto``), an empty ``fs_hz`` is taken from the file (a time column, WAV, MAT). A
+recording that ``diagnose`` refuses (too low a rate for its fault lines, a flat signal...) is
+kept in the evaluation as :data:`REFUSED`, with the reason: it counts as not right.
 """
 
 from __future__ import annotations
@@ -33,8 +38,16 @@ REQUIRED_COLUMNS = ("file", "fs_hz", "rpm", "fault", "size_mm", *GEOMETRY_COLUMN
 """Columns of a manifest; without the geometry columns a ``bearing`` column naming catalogue
 bearings (or test rigs) stands in for them."""
 POSITIVE_COLUMNS = ("fs_hz", "rpm", "balls", "ball_diameter_mm", "pitch_diameter_mm")
-"""Manifest columns that must hold a finite number > 0."""
+"""Manifest columns that must hold a finite number > 0 (``fs_hz`` and ``rpm`` may be empty)."""
+UNKNOWN_ALLOWED = ("fs_hz", "rpm", "size_mm")
+"""Manifest columns whose empty cells mean "unknown" (see the module docstring)."""
 FAULT_TYPES = ("healthy", "outer", "inner", "ball")
+FAULT_SYNONYMS = {"normal": "healthy", "none": "healthy", "good": "healthy",
+                  "outer race": "outer", "or": "outer", "inner race": "inner", "ir": "inner",
+                  "rolling element": "ball", "roller": "ball", "b": "ball"}
+"""Other names of the fault types that a manifest's ``fault`` column may use (any case)."""
+REFUSED = "refused"
+"""Verdict of a recording ``diagnose`` refused (the reason is in the ``refused_because`` column)."""
 
 DiagnoseFn = Callable[..., Diagnosis]
 
@@ -49,6 +62,7 @@ class Evaluation:
     overall_accuracy: float
     uncertain_share: float
     confident_wrong: int
+    refused: int
     size_mae_mm: float
     size_order_concordance: float
 
@@ -58,6 +72,7 @@ class Evaluation:
             "overall_accuracy": self.overall_accuracy,
             "uncertain_share": self.uncertain_share,
             "confident_wrong": self.confident_wrong,
+            "refused": self.refused,
             "size_mae_mm": self.size_mae_mm,
             "size_order_concordance": self.size_order_concordance,
             "per_class": self.per_class.reset_index().to_dict(orient="records"),
@@ -117,6 +132,13 @@ def read_manifest(path: Path) -> pd.DataFrame:
     return table
 
 
+def fault_type(label) -> str | None:
+    """The fault type a manifest's ``fault`` cell names (:data:`FAULT_TYPES`, any case, or one of
+    :data:`FAULT_SYNONYMS`), or None."""
+    name = " ".join(str(label).strip().lower().replace("_", " ").replace("-", " ").split())
+    return name if name in FAULT_TYPES else FAULT_SYNONYMS.get(name)
+
+
 def _blank(cell) -> bool:
     return _missing(cell) or not str(cell).strip()
 
@@ -135,24 +157,28 @@ def _check_cells(path: Path, table: pd.DataFrame) -> None:
     blank = names.isna() | (names.astype(str).str.strip() == "")
     if blank.any():
         refuse(int(np.argmax(blank.to_numpy())), "the file column is empty; name the recording")
-    bad = ~table["fault"].isin(FAULT_TYPES)
+    labels = table["fault"].map(fault_type)
+    bad = labels.isna()
     if bad.any():
         index = int(np.argmax(bad.to_numpy()))
         refuse(index, f"fault {table['fault'].iloc[index]!r} is not one of {', '.join(FAULT_TYPES)}")
+    table["fault"] = labels
     optional = [c for c in ("baseline_fs_hz",) if c in table]
     present = [c for c in (*POSITIVE_COLUMNS, "size_mm", "contact_angle_deg") if c in table]
     for column in (*present, *optional):
         raw = table[column]
         values = pd.to_numeric(raw, errors="coerce").astype(float)
+        empty = raw.isna() | (raw.astype(str).str.strip() == "")
+        unknown = " (or empty: unknown)" if column in UNKNOWN_ALLOWED else ""
         if column in POSITIVE_COLUMNS:
-            bad = ~(np.isfinite(values) & (values > 0))
-            need = "a positive number"
+            bad = ~(np.isfinite(values) & (values > 0)) & ~(empty & bool(unknown))
+            need = "a positive number" + unknown
         elif column == "baseline_fs_hz":   # empty: the baseline file's own rate or fs_hz
-            bad = (raw.notna() & values.isna()) | (values <= 0) | np.isinf(values)
+            bad = (~empty & values.isna()) | (values <= 0) | np.isinf(values)
             need = "a positive number (or empty)"
         else:   # an empty size is unknown; an angle may be 0
-            bad = (raw.notna() & values.isna()) | (values < 0) | np.isinf(values)
-            need = "a number >= 0" + (" (or empty: unknown)" if column == "size_mm" else "")
+            bad = (~empty & values.isna()) | (values < 0) | np.isinf(values) | (empty & ~bool(unknown))
+            need = "a number >= 0" + unknown
         if bad.any():
             index = int(np.argmax(bad.to_numpy()))
             cell = raw.iloc[index]
@@ -183,67 +209,83 @@ def geometry_of(row: pd.Series) -> BearingGeometry:
 
 
 def evaluate_manifest(manifest: Path, diagnose: DiagnoseFn, resample_hz: float | None = None,
-                      progress: Callable[[str], None] | None = None) -> Evaluation:
+                      progress: bool = False) -> Evaluation:
     """Diagnose every recording of ``manifest`` and compare with its label.
 
     ``diagnose(path, fs_hz=..., rpm=..., geometry=..., resample_hz=..., baseline_path=...,
-    baseline_fs_hz=...) -> Diagnosis`` (the baseline arguments None where the row has none).
+    baseline_fs_hz=...) -> Diagnosis`` (``fs_hz`` None where the manifest leaves it empty,
+    ``rpm`` ``"auto"``; the baseline arguments None where the row has none). ``progress``: a
+    tqdm bar on stderr when it is a terminal. InputError if no recording could be diagnosed.
     """
+    from tqdm import tqdm
+
     table = read_manifest(manifest)
     rows = []
-    for index, (_, row) in enumerate(table.iterrows()):
+    listed = tqdm(table.iterrows(), total=len(table), unit="file", desc="evaluate",
+                  disable=None if progress else True)
+    for index, (_, row) in enumerate(listed):
         entry = {"file": row["file"], "truth": row["fault"], "size_mm": float(row["size_mm"])}
         try:
-            base_fs = row.get("baseline_fs_hz")
-            result = diagnose(row["path"], fs_hz=float(row["fs_hz"]), rpm=float(row["rpm"]),
-                              geometry=geometry_of(row), resample_hz=resample_hz,
-                              baseline_path=row["baseline_path"],
-                              baseline_fs_hz=None if base_fs is None or math.isnan(base_fs)
-                              else float(base_fs))
+            result = diagnose(row["path"], fs_hz=_known(row["fs_hz"]),
+                              rpm=_known(row["rpm"]) or "auto", geometry=geometry_of(row),
+                              resample_hz=resample_hz, baseline_path=row["baseline_path"],
+                              baseline_fs_hz=_known(row.get("baseline_fs_hz")))
         except SpeedUnreadable:     # a speed read from the signal that cannot be used: no call
             result = None
-        except InputError as exc:
-            raise InputError(f"manifest {manifest} line {_line(index)}: {exc}") from None
+        except InputError as exc:   # this recording cannot be diagnosed: kept, as refused
+            result = f"line {_line(index)}: {exc}"
         rows.append({**entry, **_outcome(result)})
-        if progress:
-            said = f"{UNCERTAIN} (speed unreadable;" if result is None else f"{result.verdict} ("
-            progress(f"{row['file']}: {said} truth {row['fault']})")
     records = pd.DataFrame(rows)
+    if (records["verdict"] == REFUSED).all():
+        raise InputError(f"manifest {manifest}: no recording could be diagnosed; the first, "
+                         f"{records['refused_because'].iloc[0]}")
     return summarise(records)
 
 
-def _outcome(result: Diagnosis | None) -> dict:
-    """The evaluation columns of one diagnosis (None: the speed could not be read, no call)."""
-    if result is None:
-        return {"rpm": math.nan, "verdict": UNCERTAIN, "most_likely": "", "probability": math.nan,
-                "predicted_size_mm": None, "size_stated": False, "agreement": math.nan,
-                "novelty": math.nan}
+def _known(cell) -> float | None:
+    """A manifest number cell as a float, None where it is empty (unknown)."""
+    return None if _missing(cell) else float(cell)
+
+
+def _outcome(result: Diagnosis | str | None) -> dict:
+    """The evaluation columns of one diagnosis (None: the speed could not be read, no call; a
+    string: why ``diagnose`` refused the recording)."""
+    if not isinstance(result, Diagnosis):
+        return {"rpm": math.nan, "verdict": UNCERTAIN if result is None else REFUSED,
+                "most_likely": "", "probability": math.nan, "predicted_size_mm": None,
+                "size_stated": False, "agreement": math.nan, "novelty": math.nan,
+                "refused_because": result}
     return {"rpm": result.shaft_hz * 60.0, "verdict": result.verdict, "most_likely": result.fault_type,
             "probability": result.probability, "predicted_size_mm": result.size_mm,
             "size_stated": result.size_informative,
             "agreement": result.window_agreement,
-            "novelty": result.baseline["novelty"] if result.baseline else math.nan}
+            "novelty": result.baseline["novelty"] if result.baseline else math.nan,
+            "refused_because": None}
 
 
 def summarise(records: pd.DataFrame) -> Evaluation:
     """Confusion matrix, per-class accuracy, uncertain share and size figures."""
-    labels = [*FAULT_TYPES, UNCERTAIN]
+    if "refused_because" not in records:
+        records = records.assign(refused_because=None)
+    refused = records["verdict"] == REFUSED
+    labels = [*FAULT_TYPES, UNCERTAIN, *([REFUSED] if refused.any() else [])]
     confusion = pd.crosstab(pd.Categorical(records["truth"], categories=FAULT_TYPES),
                             pd.Categorical(records["verdict"], categories=labels),
                             rownames=["truth"], colnames=["verdict"], dropna=False)
     right = records["verdict"] == records["truth"]
     uncertain = records["verdict"] == UNCERTAIN
-    per_class = records.assign(right=right, uncertain=uncertain,
-                               wrong=~right & ~uncertain).groupby("truth").agg(
+    per_class = records.assign(right=right, uncertain=uncertain, refused=refused,
+                               wrong=~right & ~uncertain & ~refused).groupby("truth").agg(
         n=("right", "size"), accuracy=("right", "mean"), uncertain=("uncertain", "mean"),
-        confident_wrong=("wrong", "sum"))
+        confident_wrong=("wrong", "sum"), refused=("refused", "sum"))
     sized = records[right & (records["size_mm"] > 0) & records["predicted_size_mm"].notna()]
     size_mae = float((sized["predicted_size_mm"] - sized["size_mm"]).abs().mean()) \
         if len(sized) else float("nan")
     return Evaluation(
         records=records, confusion=confusion, per_class=per_class,
         overall_accuracy=float(right.mean()), uncertain_share=float(uncertain.mean()),
-        confident_wrong=int((~right & ~uncertain).sum()), size_mae_mm=size_mae,
+        confident_wrong=int((~right & ~uncertain & ~refused).sum()), refused=int(refused.sum()),
+        size_mae_mm=size_mae,
         size_order_concordance=_size_concordance(sized),
     )
 
@@ -274,10 +316,13 @@ def _size_caveat(ev: Evaluation) -> str:
 
 
 def format_evaluation(ev: Evaluation) -> str:
-    """The per-record table, confusion matrix and summary as text."""
-    table = ev.records.drop(columns="size_stated")     # the summary line says it
+    """The per-record table, confusion matrix and summary as text (the reasons for refused
+    recordings listed below the table)."""
+    table = ev.records.drop(columns=["size_stated", "refused_because"])   # said below
     if table["novelty"].isna().all():    # no baselines in this manifest
         table = table.drop(columns="novelty")
+    refused = ev.records[ev.records["verdict"] == REFUSED]
+    per_class = ev.per_class if ev.refused else ev.per_class.drop(columns="refused")
     for column, fmt in [("rpm", "{:.0f}"), ("probability", "{:.2f}"), ("predicted_size_mm", "{:.2f}"),
                         ("agreement", "{:.0%}"), ("novelty", "{:.0%}")]:
         if column not in table:
@@ -285,15 +330,18 @@ def format_evaluation(ev: Evaluation) -> str:
         table[column] = table[column].map(lambda v, fmt=fmt: "" if _missing(v) else fmt.format(v))
     parts = [
         table.to_string(index=False),
+        *[f"refused: {reason}" for reason in refused["refused_because"]],
         "",
         "confusion matrix (rows: truth, columns: verdict):",
         ev.confusion.to_string(),
         "",
         "per class:",
-        ev.per_class.to_string(float_format=lambda v: f"{v:.2f}"),
+        per_class.to_string(float_format=lambda v: f"{v:.2f}"),
         "",
         f"overall accuracy {ev.overall_accuracy:.1%}; uncertain {ev.uncertain_share:.1%}; "
-        f"confident wrong calls {ev.confident_wrong}; size MAE {ev.size_mae_mm:.3f} mm; "
+        f"confident wrong calls {ev.confident_wrong}; "
+        + (f"refused {ev.refused}; " if ev.refused else "")
+        + f"size MAE {ev.size_mae_mm:.3f} mm; "
         f"size order concordance {ev.size_order_concordance:.2f}{_size_caveat(ev)}",
     ]
     return "\n".join(parts)

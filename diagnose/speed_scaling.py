@@ -138,7 +138,7 @@ def check_recording_holds(geometry: BearingGeometry, shaft_hz: float, fs_hz: flo
                           duration_s: float, window_s: float, scale: float) -> None:
     """Refuse a recording (``fs_hz`` Hz, ``duration_s`` s) that cannot show the fault lines of a
     shaft at ``shaft_hz`` (Hz), analysed time-scaled by ``scale`` in ``window_s`` windows."""
-    check_rate(fs_hz, top_line_order(geometry) * shaft_hz, "sampling rate")
+    check_rate(fs_hz, top_line_order(geometry) * shaft_hz, "sampling rate", "record at that rate or higher")
     need_s = window_s * scale
     if scale > 1.0 and duration_s < need_s:
         raise InputError(

@@ -148,7 +148,7 @@ FILE_CASES = {
     "bad_bytes.csv": ["not a number", "fix or delete that line"],
     "constant.npy": ["constant", "check the sensor"],
     "short.npy": ["too short", "at least 6000 (0.5 s)", "record longer"],
-    "slow_rate.npy": ["2000 Hz is too low", "needs at least 3532 Hz", "record at a higher rate"],
+    "slow_rate.npy": ["2000 Hz is too low", "needs at least 3532 Hz", "(record at that rate or higher)"],
     "huge.csv": ["3221 MB", "limit", "cut a shorter record"],
     "big_zeros.csv": ["binary data"],
     "huge.npy": ["400000000 samples", "above the limit", "cut a shorter record"],
@@ -315,11 +315,11 @@ MANIFEST_CASES = {
     "folder listed": ({"file": "."}, ["line 3", "is not a file"]),
     "empty file cell": ({"file": ""}, ["line 3", "the file column is empty"]),
     "rate text": ({"fs_hz": "fast"}, ["line 3", "fs_hz 'fast' is not a positive number"]),
-    "rpm empty": ({"rpm": None}, ["line 3", "rpm (empty) is not a positive number"]),
+    "rpm text": ({"rpm": "fast"}, ["line 3", "rpm 'fast' is not a positive number (or empty: unknown)"]),
+    "rpm zero": ({"rpm": 0}, ["line 3", "rpm 0.0 is not a positive number"]),
     "negative size": ({"size_mm": -1.0}, ["line 3", "size_mm -1.0 is not a number >= 0"]),
     "impossible geometry": ({"balls": 2}, ["line 3", "at least 3 balls"]),
     "fractional balls": ({"balls": 9.5}, ["line 3", "must be an integer"]),
-    "bad recording": ({"file": "constant.npy"}, ["line 3", "constant.npy", "constant"]),
 }
 
 
@@ -358,6 +358,48 @@ def test_missing_manifest_is_one_line(tmp_path, small_model_file, capsys):
     for manifest in (tmp_path / "absent.csv", tmp_path):
         assert_refused(*run(["evaluate", "--manifest", manifest, "--model", small_model_file], capsys),
                        "not found", "manifest CSV")
+
+
+def test_a_refused_recording_is_kept_as_refused(files, small_model_file, capsys):
+    manifest = write_manifest(files["folder"], "manifest_flat.csv", {"file": "constant.npy"})
+    code, out, err = run(["evaluate", "--manifest", manifest, "--model", small_model_file, "--json"], capsys)
+    assert code == 0, err
+    result = json.loads(out)
+    first, flat = result["records"]
+    assert first["verdict"] == "outer" and first["refused_because"] is None
+    assert flat["verdict"] == "refused" and flat["probability"] is None
+    assert "line 3" in flat["refused_because"] and "constant" in flat["refused_because"]
+    assert result["summary"]["refused"] == 1 and result["summary"]["confident_wrong"] == 0
+    assert result["summary"]["overall_accuracy"] == 0.5
+    code, out, err = run(["evaluate", "--manifest", manifest, "--model", small_model_file], capsys)
+    assert code == 0 and "refused 1;" in out
+    assert any(line.startswith("refused: line 3: ") for line in out.splitlines()), out
+
+
+def test_a_manifest_nothing_of_which_can_be_diagnosed_is_refused(files, small_model_file, capsys):
+    table = pd.DataFrame([{**MANIFEST_ROW, "file": "constant.npy"}] * 2)
+    table.to_csv(files["folder"] / "manifest_all_flat.csv", index=False)
+    assert_refused(*run(["evaluate", "--manifest", files["folder"] / "manifest_all_flat.csv",
+                         "--model", small_model_file], capsys),
+                   "no recording could be diagnosed", "line 2", "constant")
+
+
+def test_empty_cells_are_unknowns_and_labels_may_be_synonyms(files, small_model_file, capsys):
+    spec = RecordSpec(fault="outer", geometry=bearing_by_name("6205"), shaft_hz=RPM / 60, load_n=500.0,
+                      defect_length_m=1e-3, resonances=(Resonance(3000.0, 0.05),), snr_db=20.0,
+                      shaft_harmonic_levels=(0.3, 0.2, 0.1, 0.1, 0.1), seed=3)
+    np.save(files["folder"] / "outer_shaft_lines.npy", synthesize([spec], FS, 2.0)[0])
+    table = pd.DataFrame([MANIFEST_ROW, {**MANIFEST_ROW, "file": "outer_shaft_lines.npy",
+                                         "fault": " Outer Race", "rpm": None},
+                          {**MANIFEST_ROW, "fault": "OR", "fs_hz": None}])
+    table.to_csv(files["folder"] / "manifest_unknowns.csv", index=False)
+    code, out, err = run(["evaluate", "--manifest", files["folder"] / "manifest_unknowns.csv",
+                          "--model", small_model_file, "--json"], capsys)
+    assert code == 0, err
+    given, auto, no_rate = json.loads(out)["records"]
+    assert {r["truth"] for r in (given, auto, no_rate)} == {"outer"}
+    assert auto["rpm"] == pytest.approx(RPM, rel=0.01)       # read from the signal
+    assert no_rate["verdict"] == "refused" and "sampling rate is unknown" in no_rate["refused_because"]
 
 
 def test_evaluate_json_is_strict_json(files, small_model_file, capsys):
