@@ -2,7 +2,7 @@
 
 - :func:`weigh_evidence`: the envelope spectrum must back the call. A fault needs its own
   lines, off the shaft harmonics, at :data:`EVIDENCE_DB` or more (lines that all sit on shaft
-  orders count only if they stand above the rest of the shaft comb), and no other family may
+  orders count only if they stand above the shaft orders beside them), and no other family may
   stand higher with lines that the called family's harmonics and sidebands do not explain;
   "healthy" needs no family at that level.
 - :func:`weigh_impulsiveness`: "healthy" must not be more impulsive than the model's simulated
@@ -50,7 +50,8 @@ def weigh_evidence(verdict: str, lines: list[LineEvidence], ev: EnvelopeEvidence
         own_db, comb_db = _against_shaft_comb(verdict, ev)
         if own_db <= comb_db:
             return UNCERTAIN, (f"every {verdict} harmonic falls on a shaft harmonic, and they stand no "
-                               f"higher than the other shaft harmonics ({own_db:.1f} vs {comb_db:.1f} dB)")
+                               f"higher than the shaft harmonics beside them ({own_db:.1f} vs "
+                               f"{comb_db:.1f} dB)")
     if own_db < EVIDENCE_DB:
         return UNCERTAIN, (f"the {verdict} lines stand only {own_db:.1f} dB over the background off "
                            f"the shaft harmonics (evidence needs {EVIDENCE_DB:.0f} dB)")
@@ -64,15 +65,15 @@ def weigh_evidence(verdict: str, lines: list[LineEvidence], ev: EnvelopeEvidence
 
 
 def _against_shaft_comb(verdict: str, ev: EnvelopeEvidence) -> tuple[float, float]:
-    """Mean prominence (dB) of the ``verdict`` family's harmonics, and of the shaft orders
-    ``1..`` up to its last harmonic that none of them lands on."""
+    """Mean prominence (dB) of the ``verdict`` family's harmonics, and of the shaft orders next
+    to them that none of them lands on: one order either side, or for an inner-race call two
+    (its own +-1 order sidebands are the load zone's, not other shaft lines)."""
     family = FAMILY_OF_FAULT[verdict]
     own = np.asarray(ev.harmonics_db[family])
-    top = own.size * ev.found_hz[family] / ev.shaft_hz
     taken = np.rint(np.arange(1, own.size + 1) * ev.found_hz[family] / ev.shaft_hz)
-    others = np.setdiff1d(np.arange(1, int(np.floor(top)) + 1), taken)
-    if others.size == 0:
-        return float(own.mean()), -np.inf
+    gap = 2 if verdict == "inner" else 1
+    beside = np.concatenate([taken - gap, taken + gap])
+    others = np.setdiff1d(beside[beside >= 1], taken)
     bin_hz = float(ev.freqs_hz[1] - ev.freqs_hz[0])
     comb = prominence_at(ev.ses[np.newaxis], ev.background[np.newaxis],
                          others[np.newaxis] * ev.shaft_hz / bin_hz, FeatureOptions().line_width)

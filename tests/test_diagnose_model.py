@@ -264,14 +264,17 @@ def test_labels_of_the_small_set_cover_every_class(small_training_set):
 
 
 def _evidence_on(found_orders: dict[str, float], harmonics_db: dict[str, list[float]], comb_db: float = 10.0,
-                 shaft_hz=35.0, sidebands_db: dict[str, list[float]] | None = None):
+                 shaft_hz=35.0, sidebands_db: dict[str, list[float]] | None = None,
+                 orders_db: dict[int, float] | None = None):
     """Hand-made envelope evidence: each family's comb found at ``found_orders`` (shaft orders),
     its harmonics read at ``harmonics_db`` (their sidebands at ``sidebands_db``, default 0), and
-    every shaft order standing ``comb_db``."""
+    every shaft order standing ``comb_db`` (those of ``orders_db`` as it says)."""
     families = {"outer": "bpfo", "inner": "bpfi", "ball": "two_bsf"}
     freqs = np.arange(0.0, 1500.0, 0.25)
     ses = np.ones_like(freqs)
-    ses[np.rint(np.arange(1, 40) * shaft_hz / 0.25).astype(int)] = 10 ** (comb_db / 20)
+    levels = {order: comb_db for order in range(1, 40)} | (orders_db or {})
+    for order, db in levels.items():
+        ses[round(order * shaft_hz / 0.25)] = 10 ** (db / 20)
     ev = EnvelopeEvidence(
         shaft_hz=shaft_hz,
         fault_hz={**{families[f]: o * shaft_hz for f, o in found_orders.items()}, "ftf": 0.4 * shaft_hz},
@@ -300,7 +303,23 @@ def test_a_fault_call_stands_against_lines_its_own_sidebands_explain():
 def test_a_fault_call_on_shaft_orders_no_higher_than_the_shaft_comb_is_uncertain():
     lines, ev = _evidence_on(ON_SHAFT_ORDERS, LINES_DB, comb_db=30.0)
     verdict, reason = weigh_evidence("outer", lines, ev)
-    assert verdict == UNCERTAIN and "no higher than the other shaft harmonics (25.4 vs 30.0 dB)" in reason
+    assert verdict == UNCERTAIN
+    assert "no higher than the shaft harmonics beside them (25.4 vs 30.0 dB)" in reason
+
+
+def test_an_inner_call_on_shaft_orders_is_weighed_against_the_orders_beyond_its_sidebands():
+    """BPFI on 5 orders (slip): a narrow load zone puts +-1 order sidebands beside every line, up
+    to as strong as the line. They are the fault's own; the shaft orders beyond them decide."""
+    found = {"outer": 3.3, "inner": 5.0, "ball": 4.4}
+    carriers = [30, 28, 26, 24, 22]
+    levels = {"outer": [5] * 5, "inner": carriers, "ball": [5] * 5}
+    sidebands = {n: float(db) for k, db in enumerate(carriers, 1) for n in (5 * k - 1, 5 * k + 1)}
+    lines, ev = _evidence_on(found, levels, comb_db=10.0, orders_db=sidebands)
+    assert weigh_evidence("inner", lines, ev) == ("inner", None)
+    beyond = {n: 27.0 for k in range(1, 6) for n in (5 * k - 2, 5 * k + 2)}
+    lines, ev = _evidence_on(found, levels, comb_db=10.0, orders_db=sidebands | beyond)
+    verdict, reason = weigh_evidence("inner", lines, ev)
+    assert verdict == UNCERTAIN and "(26.0 vs 27.0 dB)" in reason
 
 
 def test_a_fault_call_is_uncertain_when_another_family_stands_higher_unexplained():
