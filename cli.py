@@ -77,6 +77,18 @@ def positive_int(text: str) -> int:
     return value
 
 
+def worker_count(text: str) -> int:
+    """argparse type: a joblib ``n_jobs``, an integer other than 0 (-1: all cores)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value == 0:
+        raise argparse.ArgumentTypeError("0 means no workers; give 1, a number of workers, or -1 "
+                                         "for all cores")
+    return value
+
+
 # ----------------------------------------------------------------------------- frequencies
 
 def _cmd_frequencies(args: argparse.Namespace) -> int:
@@ -298,8 +310,6 @@ def _cmd_train(args: argparse.Namespace) -> int:
                          f"{out.with_suffix(MODEL_SUFFIX).name}")
     if args.default == bool(args.data):
         raise InputError("give either --data DIR (a generated set) or --default")
-    if args.jobs == 0:
-        raise InputError("--jobs 0 means no workers; give 1, a number of workers, or -1 for all cores")
     check_new_file(out, args.force or (args.default and args.out is None))
     if args.default:
         model, report = build_default_model(n_jobs=args.jobs, progress=not args.quiet)
@@ -317,7 +327,7 @@ def _add_train(sub) -> None:
     p.add_argument("--default", action="store_true",
                    help="regenerate the default training set and rebuild the shipped model")
     p.add_argument("--out", type=Path, default=None, help="model file to write (.skops)")
-    p.add_argument("--jobs", type=int, default=1, help="parallel workers for the features")
+    p.add_argument("--jobs", type=worker_count, default=1, help="parallel workers for the features")
     p.add_argument("--force", action="store_true", help="overwrite an existing model file")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=_cmd_train)
@@ -335,7 +345,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         return diagnose_file(path, model, rpm="auto" if args.rpm_auto else rpm, **options)
 
     result = evaluate_manifest(args.manifest, diagnose, resample_hz=args.resample,
-                               progress=not args.quiet)
+                               progress=not args.quiet, n_jobs=args.jobs)
     if args.json:
         print(json.dumps(result.to_dict(), sort_keys=True, allow_nan=False))
     else:
@@ -354,6 +364,7 @@ def _add_evaluate(sub) -> None:
                         "from the manifest")
     p.add_argument("--model", type=Path, default=None, help="a .skops model (default: shipped)")
     p.add_argument("--json", action="store_true", help="print JSON")
+    p.add_argument("--jobs", type=worker_count, default=1, help="recordings diagnosed at once (-1: all cores)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_evaluate)
 
@@ -394,7 +405,7 @@ def _add_generate(sub) -> None:
                         "(repeatable)")
     p.add_argument("--grid", action="append", default=[], metavar="KEY=V1,V2",
                    help="grid the parameter over these values (repeatable; replaces n)")
-    p.add_argument("--jobs", type=int, default=None, help="parallel workers (-1: all cores)")
+    p.add_argument("--jobs", type=worker_count, default=None, help="parallel workers (-1: all cores)")
     p.add_argument("--backend", choices=["loky", "threading", "multiprocessing", "dask"],
                    default=None, help="joblib backend (dask: see --scheduler)")
     p.add_argument("--scheduler", default=None, help="Dask scheduler address, e.g. tcp://host:8786")
@@ -422,7 +433,7 @@ def _add_benchmark(sub) -> None:
     p = sub.add_parser("benchmark", help="benchmark the features against a generated set's truth")
     p.add_argument("--data", type=Path, required=True, help="dataset folder (from ballpass generate)")
     p.add_argument("--out", type=Path, required=True, help="report folder (new or empty)")
-    p.add_argument("--jobs", type=int, default=1, help="processes for the features (-1: all cores)")
+    p.add_argument("--jobs", type=worker_count, default=1, help="processes for the features (-1: all cores)")
     p.add_argument("--folds", type=int, default=5, help="cross-validation folds, grouped by condition")
     p.add_argument("--bins", type=int, default=6, help="bins per condition variable (SNR, size, ...)")
     p.add_argument("--seed", type=int, default=0, help="seed of the model and the MI estimator")

@@ -209,37 +209,44 @@ def geometry_of(row: pd.Series) -> BearingGeometry:
 
 
 def evaluate_manifest(manifest: Path, diagnose: DiagnoseFn, resample_hz: float | None = None,
-                      progress: bool = False) -> Evaluation:
+                      progress: bool = False, n_jobs: int = 1) -> Evaluation:
     """Diagnose every recording of ``manifest`` and compare with its label.
 
     ``diagnose(path, fs_hz=..., rpm=..., geometry=..., resample_hz=..., baseline_path=...,
     baseline_fs_hz=...) -> Diagnosis`` (``fs_hz`` None where the manifest leaves it empty,
-    ``rpm`` ``"auto"``; the baseline arguments None where the row has none). ``progress``: a
-    tqdm bar on stderr when it is a terminal. InputError if no recording could be diagnosed.
+    ``rpm`` ``"auto"``; the baseline arguments None where the row has none), run in ``n_jobs``
+    joblib workers (-1: all cores). ``progress``: a tqdm bar on stderr when it is a terminal.
+    InputError if no recording could be diagnosed.
     """
+    from joblib import Parallel, delayed
     from tqdm import tqdm
 
     table = read_manifest(manifest)
-    rows = []
-    listed = tqdm(table.iterrows(), total=len(table), unit="file", desc="evaluate",
-                  disable=None if progress else True)
-    for index, (_, row) in enumerate(listed):
-        entry = {"file": row["file"], "truth": row["fault"], "size_mm": float(row["size_mm"])}
-        try:
-            result = diagnose(row["path"], fs_hz=_known(row["fs_hz"]),
-                              rpm=_known(row["rpm"]) or "auto", geometry=geometry_of(row),
-                              resample_hz=resample_hz, baseline_path=row["baseline_path"],
-                              baseline_fs_hz=_known(row.get("baseline_fs_hz")))
-        except SpeedUnreadable:     # a speed read from the signal that cannot be used: no call
-            result = None
-        except InputError as exc:   # this recording cannot be diagnosed: kept, as refused
-            result = f"line {_line(index)}: {exc}"
-        rows.append({**entry, **_outcome(result)})
+    tasks = (delayed(_evaluate_row)(diagnose, row, index, resample_hz)
+             for index, (_, row) in enumerate(table.iterrows()))
+    done = Parallel(n_jobs=n_jobs, return_as="generator")(tasks)
+    rows = list(tqdm(done, total=len(table), unit="file", desc="evaluate",
+                     disable=None if progress else True))
     records = pd.DataFrame(rows)
     if (records["verdict"] == REFUSED).all():
         raise InputError(f"manifest {manifest}: no recording could be diagnosed; the first, "
                          f"{records['refused_because'].iloc[0]}")
     return summarise(records)
+
+
+def _evaluate_row(diagnose: DiagnoseFn, row: pd.Series, index: int, resample_hz: float | None) -> dict:
+    """The evaluation row of manifest row ``index``: its label and what ``diagnose`` made of it."""
+    entry = {"file": row["file"], "truth": row["fault"], "size_mm": float(row["size_mm"])}
+    try:
+        result = diagnose(row["path"], fs_hz=_known(row["fs_hz"]),
+                          rpm=_known(row["rpm"]) or "auto", geometry=geometry_of(row),
+                          resample_hz=resample_hz, baseline_path=row["baseline_path"],
+                          baseline_fs_hz=_known(row.get("baseline_fs_hz")))
+    except SpeedUnreadable:     # a speed read from the signal that cannot be used: no call
+        result = None
+    except InputError as exc:   # this recording cannot be diagnosed: kept, as refused
+        result = f"line {_line(index)}: {exc}"
+    return {**entry, **_outcome(result)}
 
 
 def _known(cell) -> float | None:

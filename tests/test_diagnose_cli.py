@@ -157,6 +157,9 @@ def test_evaluate_on_a_simulated_manifest(tmp_path, small_model_file, capsys):
     assert verdicts[1:] == ["outer", "inner", "outer"]
     assert result["summary"]["overall_accuracy"] >= 0.75
     assert all(r["novelty"] is None for r in result["records"])     # no baselines given
+    assert main(["evaluate", "--manifest", str(tmp_path / "manifest.csv"), "--model",
+                 str(small_model_file), "--json", "--jobs", "2"]) == 0
+    assert json.loads(capsys.readouterr().out) == result           # the same, in two workers
     assert main(["evaluate", "--manifest", str(tmp_path / "nope.csv")]) == 2
     # a baseline column: the healthy record as the others' baseline; a missing one is refused
     table = pd.DataFrame(rows).assign(baseline=["", "r0.csv", "r0.csv", "r0.csv"])
