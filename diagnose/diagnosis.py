@@ -232,7 +232,8 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         shaft_source=speed.source, fs_hz=float(fs_hz), analysis_fs_hz=float(ev.analysis_fs_hz),
         duration_s=len(signal) / fs_hz, n_windows=len(windows), window_agreement=agreement,
         bearing=geometry.name, evidence=lines, reasons=reasons, warnings=warnings,
-        notes=[*(notes or []), *([speed.hint] if speed.hint else []), *scale_note],
+        notes=[*(notes or []), *([speed.hint] if speed.hint else []), *scale_note,
+               *_bandwidth_note(fs_hz, scale, fault_type)],
         baseline=baseline_info, envelope=ev, size_skill=skill, time_scale=scale,
     )
 
@@ -249,6 +250,16 @@ def _analysis_scale(signal: np.ndarray, fs_hz: float, speed: Speed, geometry: Be
         if note:
             return scale * high, [*_scaling_note(scale, speed, window_s), note]
     return scale, _scaling_note(scale, speed, window_s)
+
+
+def _bandwidth_note(fs_hz: float, scale: float, fault_type: str) -> list[str]:
+    """A "healthy" read from a recording whose rate (``fs_hz``, Hz) leaves less than the analysis
+    range to search for impacts: what it could not see (none otherwise, or if time-scaled)."""
+    if fault_type != "healthy" or scale != 1.0 or fs_hz >= ANALYSIS_FS_HZ:
+        return []
+    return [f"recorded at {fs_hz:g} Hz, so impacts were looked for only below {fs_hz / 2:.0f} Hz "
+            f"(the analysis reads up to {ANALYSIS_FS_HZ / 2:.0f} Hz): a fault whose impacts ring "
+            "a resonance higher up would not show"]
 
 
 def _scaling_note(scale: float, speed: Speed, window_s: float) -> list[str]:

@@ -136,6 +136,23 @@ def test_healthy_record_is_not_a_confident_fault(small_model):
     assert result.size_mm is None or result.verdict == UNCERTAIN
 
 
+def test_a_healthy_call_from_a_slow_recording_says_what_it_could_not_see(small_model):
+    """A sound record at 6 kHz: the 3 kHz resonance sits at Nyquist, and the call says that
+    impacts were looked for only below 3000 Hz. A fault call, or the same at 12 kHz, has no note."""
+    model, _ = small_model
+    geometry = bearing_by_name("6205")
+
+    def limit_notes(fault: str, fs: float) -> list[str]:
+        signal, _ = _record(fault, seed=5, fs=fs)
+        result = diagnose_signal(signal, fs, geometry, model, rpm=1797.0)
+        assert result.fault_type == fault, result.to_text()
+        return [n for n in result.notes if "impacts were looked for only" in n]
+
+    (note,) = limit_notes("healthy", 6000.0)
+    assert "below 3000 Hz" in note and "up to 4500 Hz" in note
+    assert limit_notes("healthy", 12000.0) == [] and limit_notes("outer", 6000.0) == []
+
+
 def _aperiodic_impacts(n: int, fs: float, rate_hz: float, seed: int, f0_hz: float = 3000.0,
                        damping_ratio: float = 0.05) -> np.ndarray:
     """Impacts at Poisson times (no fault period) ringing a resonance at ``f0_hz``."""
