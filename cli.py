@@ -364,7 +364,8 @@ def _add_evaluate(sub) -> None:
                         "from the manifest")
     p.add_argument("--model", type=Path, default=None, help="a .skops model (default: shipped)")
     p.add_argument("--json", action="store_true", help="print JSON")
-    p.add_argument("--jobs", type=worker_count, default=1, help="recordings diagnosed at once (-1: all cores)")
+    p.add_argument("--jobs", type=worker_count, default=1,
+                   help="recordings diagnosed at once (-1: all cores)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_evaluate)
 

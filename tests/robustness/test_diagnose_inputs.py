@@ -430,7 +430,8 @@ def test_train_refuses_before_working(small_training_set, tmp_path, monkeypatch,
     monkeypatch.setattr(training, "train_from_dataset", never)
     cases = [
         (["--data", small_training_set, "--out", tmp_path / "model.pkl"], ["model.pkl", ".skops"]),
-        (["--data", small_training_set, "--out", tmp_path / "model.skops", "--jobs", "0"], ["argument --jobs: 0 means no workers"]),
+        (["--data", small_training_set, "--out", tmp_path / "model.skops", "--jobs", "0"],
+         ["argument --jobs: 0 means no workers"]),
         (["--data", small_training_set, "--out", tmp_path / "nowhere" / "m.skops"], ["does not exist"]),
         (["--data", small_training_set], ["give --out model.skops"]),
         (["--out", tmp_path / "m.skops"], ["--data DIR"]),
