@@ -169,16 +169,16 @@ def _check_cells(path: Path, table: pd.DataFrame) -> None:
         raw = table[column]
         values = pd.to_numeric(raw, errors="coerce").astype(float)
         empty = raw.isna() | (raw.astype(str).str.strip() == "")
-        unknown = " (or empty: unknown)" if column in UNKNOWN_ALLOWED else ""
-        if column in POSITIVE_COLUMNS:
-            bad = ~(np.isfinite(values) & (values > 0)) & ~(empty & bool(unknown))
-            need = "a positive number" + unknown
-        elif column == "baseline_fs_hz":   # empty: the baseline file's own rate or fs_hz
-            bad = (~empty & values.isna()) | (values <= 0) | np.isinf(values)
-            need = "a positive number (or empty)"
-        else:   # an empty size is unknown; an angle may be 0
-            bad = (~empty & values.isna()) | (values < 0) | np.isinf(values) | (empty & ~bool(unknown))
-            need = "a number >= 0" + unknown
+        may_be_empty = column in UNKNOWN_ALLOWED or column == "baseline_fs_hz"
+        if column in POSITIVE_COLUMNS or column == "baseline_fs_hz":
+            bad = ~(np.isfinite(values) & (values > 0))
+            need = "a positive number"
+        else:   # a size or an angle may be 0
+            bad = ~(np.isfinite(values) & (values >= 0))
+            need = "a number >= 0"
+        if may_be_empty:    # baseline_fs_hz empty: the baseline file's own rate, or fs_hz
+            bad &= ~empty
+            need += " (or empty: unknown)" if column in UNKNOWN_ALLOWED else " (or empty)"
         if bad.any():
             index = int(np.argmax(bad.to_numpy()))
             cell = raw.iloc[index]

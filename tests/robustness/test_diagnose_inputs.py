@@ -318,6 +318,10 @@ MANIFEST_CASES = {
     "rpm text": ({"rpm": "fast"}, ["line 3", "rpm 'fast' is not a positive number (or empty: unknown)"]),
     "rpm zero": ({"rpm": 0}, ["line 3", "rpm 0.0 is not a positive number"]),
     "negative size": ({"size_mm": -1.0}, ["line 3", "size_mm -1.0 is not a number >= 0"]),
+    "angle empty": ({"contact_angle_deg": None},
+                    ["line 3", "contact_angle_deg (empty) is not a number >= 0"]),
+    "baseline rate text": ({"baseline": "healthy.npy", "baseline_fs_hz": "fast"},
+                           ["line 3", "baseline_fs_hz 'fast' is not a positive number (or empty)"]),
     "impossible geometry": ({"balls": 2}, ["line 3", "at least 3 balls"]),
     "fractional balls": ({"balls": 9.5}, ["line 3", "must be an integer"]),
 }
