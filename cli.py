@@ -192,7 +192,7 @@ ALL_COLUMNS = "all"
 
 
 def _cmd_diagnose(args: argparse.Namespace) -> int:
-    from .diagnose.diagnosis import diagnose_file, geometry_from_metadata, sidecar_metadata
+    from joblib import Parallel, delayed
 
     if args.ppr != 1 and args.tacho is None:
         raise InputError("--ppr counts tacho pulses per revolution; give it with --tacho COLUMN")
@@ -201,47 +201,73 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
         raise InputError("--plot takes one recording at a time")
     if args.plot:
         check_new_file(args.plot, args.force)
-    given = bearing_from_args(args) if args.bearing or args.geometry else None
     # a model file the user named is checked first; the shipped one (about 2 s to load) only
     # once a recording passes the cheap checks
     model = _model_from_args(args) if args.model else None
-    failed = 0
     several = len(args.files) > 1 or every_column
+    planned: list[tuple | InputError] = []     # in the order given: tasks, and files refused
     for path in args.files:
-        meta = sidecar_metadata(path)
-        geometry = given or geometry_from_metadata(meta)
-        rpm = args.rpm if args.rpm is not None else (
-            meta["shaft_hz"] * 60 if "shaft_hz" in meta else None)
         try:
-            if not path.exists():
-                raise InputError(f"{path} does not exist; check the file name and folder")
-            if geometry is None:
-                raise InputError(f"{path}: give the bearing with --bearing NAME or --geometry "
-                                 f"{GEOMETRY_HELP}")
-            columns = _signal_columns(path, args) if every_column else [args.column]
+            planned += _diagnosis_tasks(path, args, every_column)
         except InputError as exc:
-            failed += _report_failure(exc, several)
+            if not several:
+                raise
+            planned.append(exc)
+    tasks = [t for t in planned if not isinstance(t, InputError)]
+    if tasks and model is None:
+        model = _model_from_args(args)
+    options = {"fs_hz": args.fs, "baseline_path": args.baseline, "baseline_fs_hz": args.baseline_fs,
+               "tacho": args.tacho, "pulses_per_rev": args.ppr, "speed_column": args.speed_column}
+    results = iter(Parallel(n_jobs=args.jobs, return_as="generator")(
+        delayed(_diagnose_task)(model, task, options) for task in tasks))
+    failed = 0
+    for entry in planned:
+        if isinstance(entry, InputError):
+            failed += _report_failure(entry, several)
             continue
-        for column in columns:
-            try:
-                if model is None:
-                    model = _model_from_args(args)
-                result = diagnose_file(path, model, geometry=geometry, rpm=rpm, fs_hz=args.fs,
-                                       column=column, baseline_path=args.baseline,
-                                       baseline_fs_hz=args.baseline_fs, tacho=args.tacho,
-                                       pulses_per_rev=args.ppr, speed_column=args.speed_column)
-            except InputError as exc:
-                failed += _report_failure(exc, several, f" (column {column})" if every_column else "")
-                continue
-            if every_column:
-                result.source = f"{path} [{column}]"
-            print(json.dumps(result.to_dict(), sort_keys=True) if args.json else result.to_text(),
-                  flush=True)
-            if args.plot:
-                from .diagnose.diagnosis_plot import plot_diagnosis
+        path, column, _, _ = entry
+        result = next(results)
+        if isinstance(result, InputError):
+            failed += _report_failure(result, several, f" (column {column})" if every_column else "")
+            continue
+        if every_column:
+            result.source = f"{path} [{column}]"
+        print(json.dumps(result.to_dict(), sort_keys=True) if args.json else result.to_text(),
+              flush=True)
+        if args.plot:
+            from .diagnose.diagnosis_plot import plot_diagnosis
 
-                plot_diagnosis(result, args.plot)
+            plot_diagnosis(result, args.plot)
     return EXIT_BAD_INPUT if failed else EXIT_OK
+
+
+def _diagnosis_tasks(path: Path, args: argparse.Namespace, every_column: bool) -> list[tuple]:
+    """``(path, column, geometry, rpm)`` for each recording of ``path`` to diagnose (one per
+    signal column with ``--column all``); InputError for what can be refused without reading it."""
+    from .diagnose.diagnosis import geometry_from_metadata, sidecar_metadata
+
+    meta = sidecar_metadata(path)
+    geometry = (bearing_from_args(args) if args.bearing or args.geometry else None) \
+        or geometry_from_metadata(meta)
+    rpm = args.rpm if args.rpm is not None else (meta["shaft_hz"] * 60 if "shaft_hz" in meta else None)
+    if not path.exists():
+        raise InputError(f"{path} does not exist; check the file name and folder")
+    if geometry is None:
+        raise InputError(f"{path}: give the bearing with --bearing NAME or --geometry {GEOMETRY_HELP}")
+    columns = _signal_columns(path, args) if every_column else [args.column]
+    return [(path, column, geometry, rpm) for column in columns]
+
+
+def _diagnose_task(model, task: tuple, options: dict):
+    """The diagnosis of one ``(path, column, geometry, rpm)`` task, or the InputError refusing it
+    (returned, so that one bad recording among several does not stop a pool of workers)."""
+    from .diagnose.diagnosis import diagnose_file
+
+    path, column, geometry, rpm = task
+    try:
+        return diagnose_file(path, model, geometry=geometry, rpm=rpm, column=column, **options)
+    except InputError as exc:
+        return exc
 
 
 def _report_failure(exc: InputError, several: bool, where: str = "") -> int:
@@ -290,6 +316,8 @@ def _add_diagnose(sub) -> None:
                    help="the baseline's sampling rate, if it differs from --fs and the file "
                         "does not say")
     p.add_argument("--json", action="store_true", help="one JSON object per file")
+    p.add_argument("--jobs", type=worker_count, default=1,
+                   help="recordings diagnosed at once, their output in the order given (-1: all cores)")
     p.add_argument("--plot", type=Path, default=None,
                    help="PNG of the envelope spectrum with the fault harmonics marked")
     p.add_argument("--force", action="store_true", help="overwrite the --plot file")

@@ -299,6 +299,7 @@ def test_one_bad_file_does_not_stop_the_others(files, small_model_file, capsys):
                                                                          str(files["healthy.npy"])]
     (line,) = err.strip().splitlines()
     assert str(files["constant.npy"]) in line and "constant" in line
+    assert run([*argv, "--jobs", "2"], capsys) == (code, out, err)    # the same from two workers
 
 
 # ----------------------------------------------------------------------------- evaluate
