@@ -286,16 +286,18 @@ def diagnose_file(path: Path, model: BearingDiagnosisModel, *, geometry: Bearing
                   column: str | int | None = None, resample_hz: float | None = None,
                   baseline_path: Path | None = None,
                   baseline_fs_hz: float | None = None, tacho: str | int | None = None,
-                  pulses_per_rev: int = 1, speed_column: str | int | None = None) -> Diagnosis:
+                  pulses_per_rev: int = 1, speed_column: str | int | None = None,
+                  rate_option: str = "--fs HZ") -> Diagnosis:
     """Read ``path`` and :func:`diagnose_signal` it (optionally against a baseline file, whose
-    rate is ``baseline_fs_hz`` or, if None, ``fs_hz`` or the file's own).
+    rate is ``baseline_fs_hz`` or, if None, ``fs_hz`` or the file's own). ``rate_option``: how
+    the user gives a rate the file does not hold (for the message refusing it).
 
     With ``tacho`` (the column of a pulse train, ``pulses_per_rev`` pulses per revolution) or
     ``speed_column`` (an analog speed channel, rpm) the speed comes from that channel, ``rpm``
     is not used, and the recording (and the baseline, from its own channel, to the recording's
     speed) is order-tracked first (:mod:`~ballpass.diagnose.order_tracking`).
     """
-    rec = _read_rated(path, fs_hz, column, "--fs HZ")
+    rec = _read_rated(path, fs_hz, column, rate_option)
     signal, fs, source = rec.signal, rec.fs_hz, "given"
     if rpm is None and rec.stored_rpm is not None and rec.stored_rpm[1] > 0:
         rpm, source = rec.stored_rpm[1], f"from the file's {rec.stored_rpm[0]}"

@@ -214,7 +214,8 @@ def evaluate_manifest(manifest: Path, diagnose: DiagnoseFn, resample_hz: float |
 
     ``diagnose(path, fs_hz=..., rpm=..., geometry=..., resample_hz=..., baseline_path=...,
     baseline_fs_hz=...) -> Diagnosis`` (``fs_hz`` None where the manifest leaves it empty,
-    ``rpm`` ``"auto"``; the baseline arguments None where the row has none), run in ``n_jobs``
+    ``rpm`` ``"auto"``; the baseline arguments None where the row has none; ``rate_option``
+    for :func:`~ballpass.diagnose.diagnosis.diagnose_file`'s message), run in ``n_jobs``
     joblib workers (-1: all cores). ``progress``: a tqdm bar on stderr when it is a terminal.
     InputError if no recording could be diagnosed.
     """
@@ -241,7 +242,8 @@ def _evaluate_row(diagnose: DiagnoseFn, row: pd.Series, index: int, resample_hz:
         result = diagnose(row["path"], fs_hz=_known(row["fs_hz"]),
                           rpm=_known(row["rpm"]) or "auto", geometry=geometry_of(row),
                           resample_hz=resample_hz, baseline_path=row["baseline_path"],
-                          baseline_fs_hz=_known(row.get("baseline_fs_hz")))
+                          baseline_fs_hz=_known(row.get("baseline_fs_hz")),
+                          rate_option="the manifest's fs_hz column")
     except SpeedUnreadable:     # a speed read from the signal that cannot be used: no call
         result = None
     except InputError as exc:   # this recording cannot be diagnosed: kept, as refused

@@ -404,7 +404,8 @@ def test_empty_cells_are_unknowns_and_labels_may_be_synonyms(files, small_model_
     given, auto, no_rate = json.loads(out)["records"]
     assert {r["truth"] for r in (given, auto, no_rate)} == {"outer"}
     assert auto["rpm"] == pytest.approx(RPM, rel=0.01)       # read from the signal
-    assert no_rate["verdict"] == "refused" and "sampling rate is unknown" in no_rate["refused_because"]
+    assert no_rate["verdict"] == "refused"
+    assert "sampling rate is unknown; give it with the manifest's fs_hz column" in no_rate["refused_because"]
 
 
 def test_evaluate_json_is_strict_json(files, small_model_file, capsys):
