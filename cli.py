@@ -14,6 +14,7 @@ import os
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import NamedTuple
 
 from . import __version__
 from .errors import InputError
@@ -203,12 +204,13 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
         check_new_file(args.plot, args.force)
     # a model file the user named is checked first; the shipped one (about 2 s to load) only
     # once a recording passes the cheap checks
+    given = bearing_from_args(args) if args.bearing or args.geometry else None
     model = _model_from_args(args) if args.model else None
     several = len(args.files) > 1 or every_column
-    planned: list[tuple | InputError] = []     # in the order given: tasks, and files refused
+    planned: list[DiagnosisTask | InputError] = []     # in the order given: tasks, refusals
     for path in args.files:
         try:
-            planned += _diagnosis_tasks(path, args, every_column)
+            planned += _diagnosis_tasks(path, args, given, every_column)
         except InputError as exc:
             if not several:
                 raise
@@ -225,13 +227,12 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
         if isinstance(entry, InputError):
             failed += _report_failure(entry, several)
             continue
-        path, column, _, _ = entry
         result = next(results)
         if isinstance(result, InputError):
-            failed += _report_failure(result, several, f" (column {column})" if every_column else "")
+            failed += _report_failure(result, several, f" (column {entry.column})" if every_column else "")
             continue
         if every_column:
-            result.source = f"{path} [{column}]"
+            result.source = f"{entry.path} [{entry.column}]"
         print(json.dumps(result.to_dict(), sort_keys=True) if args.json else result.to_text(),
               flush=True)
         if args.plot:
@@ -241,31 +242,42 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
     return EXIT_BAD_INPUT if failed else EXIT_OK
 
 
-def _diagnosis_tasks(path: Path, args: argparse.Namespace, every_column: bool) -> list[tuple]:
-    """``(path, column, geometry, rpm)`` for each recording of ``path`` to diagnose (one per
-    signal column with ``--column all``); InputError for what can be refused without reading it."""
+class DiagnosisTask(NamedTuple):
+    """One recording for ``diagnose``: a file's column, its bearing and its speed (rpm, or None
+    / ``"auto"`` as given)."""
+
+    path: Path
+    column: str | int | None
+    geometry: BearingGeometry
+    rpm: float | str | None
+
+
+def _diagnosis_tasks(path: Path, args: argparse.Namespace, given: BearingGeometry | None,
+                     every_column: bool) -> list[DiagnosisTask]:
+    """The recordings of ``path`` to diagnose (one per signal column with ``--column all``), of
+    bearing ``given`` or else the one its sidecar JSON names; InputError for what can be refused
+    without reading the file."""
     from .diagnose.diagnosis import geometry_from_metadata, sidecar_metadata
 
     meta = sidecar_metadata(path)
-    geometry = (bearing_from_args(args) if args.bearing or args.geometry else None) \
-        or geometry_from_metadata(meta)
+    geometry = given or geometry_from_metadata(meta)
     rpm = args.rpm if args.rpm is not None else (meta["shaft_hz"] * 60 if "shaft_hz" in meta else None)
     if not path.exists():
         raise InputError(f"{path} does not exist; check the file name and folder")
     if geometry is None:
         raise InputError(f"{path}: give the bearing with --bearing NAME or --geometry {GEOMETRY_HELP}")
     columns = _signal_columns(path, args) if every_column else [args.column]
-    return [(path, column, geometry, rpm) for column in columns]
+    return [DiagnosisTask(path, column, geometry, rpm) for column in columns]
 
 
-def _diagnose_task(model, task: tuple, options: dict):
-    """The diagnosis of one ``(path, column, geometry, rpm)`` task, or the InputError refusing it
-    (returned, so that one bad recording among several does not stop a pool of workers)."""
+def _diagnose_task(model, task: DiagnosisTask, options: dict):
+    """The diagnosis of ``task``, or the InputError refusing it (returned, so that one bad
+    recording among several does not stop a pool of workers)."""
     from .diagnose.diagnosis import diagnose_file
 
-    path, column, geometry, rpm = task
     try:
-        return diagnose_file(path, model, geometry=geometry, rpm=rpm, column=column, **options)
+        return diagnose_file(task.path, model, geometry=task.geometry, rpm=task.rpm,
+                             column=task.column, **options)
     except InputError as exc:
         return exc
 
