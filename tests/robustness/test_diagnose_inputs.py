@@ -302,6 +302,12 @@ def test_one_bad_file_does_not_stop_the_others(files, small_model_file, capsys):
     assert run([*argv, "--jobs", "2"], capsys) == (code, out, err)    # the same from two workers
 
 
+def test_an_unknown_bearing_with_several_files_is_one_line(files, small_model_file, capsys):
+    argv = ["diagnose", files["outer.npy"], files["healthy.npy"], "--model", small_model_file,
+            "--fs", FS, "--rpm", RPM, "--bearing", "6999"]
+    assert_refused(*run(argv, capsys), "unknown bearing '6999'")
+
+
 # ----------------------------------------------------------------------------- evaluate
 
 
