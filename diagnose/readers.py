@@ -478,6 +478,12 @@ def _choose_variable(path: Path, candidates: dict[str, tuple], column: str | int
             return column, None, []
         if name in candidates and channel.strip().isdigit():
             return name, channel, []
+        named = [c for c in candidates if _names_part(c, column)]
+        if len(named) == 1:
+            return named[0], None, [f"read {named[0]} for --column {column}"]
+        if named:
+            raise InputError(f"{path}: --column {column} could be any of {', '.join(named)}; give "
+                             "one of them in full")
     if column is not None and not (len(candidates) == 1 and _channel_index(column) is not None):
         raise InputError(f"{path} has no variable {column!r}; give --column as one of: {listing}")
     if len(candidates) == 1:
@@ -489,6 +495,13 @@ def _choose_variable(path: Path, candidates: dict[str, tuple], column: str | int
             return chosen[0], None, [f"read {chosen[0]} ({why}) of {', '.join(candidates)}; choose another "
                                      "with --column"]
     raise InputError(f"{path} holds several signals ({listing}); choose one with --column NAME")
+
+
+def _names_part(variable: str, part: str) -> bool:
+    """Whether ``part`` names the end of the variable path ``variable`` (after a ``.``, ``/`` or
+    ``_``: ``Y(speed).Data``, a TDMS channel without its group, ``DE_time``) or an element of a
+    struct array in it (``speed`` in ``Y(speed).Data``)."""
+    return variable.endswith((f".{part}", f"/{part}", f"_{part}")) or f"({part})" in variable
 
 
 def _mat_fs(path: Path, entries, load, notes: list[str]) -> float | None:

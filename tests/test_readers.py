@@ -414,6 +414,10 @@ def test_mat_cwru_layout_prefers_the_drive_end(tmp_path):
     front = read_recording(tmp_path / "105.mat", column="X105_FE_time")
     np.testing.assert_array_equal(front.signal, fe[:, 0])
     assert "X105_BA_time" in refused(tmp_path / "105.mat", "no variable 'X1'", column="X1")
+    short = read_recording(tmp_path / "105.mat", column="FE_time")     # the end of one name
+    np.testing.assert_array_equal(short.signal, fe[:, 0])
+    assert "read X105_FE_time for --column FE_time" in short.notes
+    assert "X105_DE_time, X105_FE_time" in refused(tmp_path / "105.mat", "could be any of", column="time")
 
 
 def test_mat_single_vector_matrix_channels_and_fs_variable(tmp_path):
@@ -448,6 +452,8 @@ def test_mat_struct_fields_are_variables_and_carry_the_rate(tmp_path):
     assert rec.column == "K001_1.Y(vibration_1).Data" and any("named as vibration" in n for n in rec.notes)
     other = read_recording(tmp_path / "pu.mat", column="K001_1.Y(force).Data")
     np.testing.assert_array_equal(other.signal, force)
+    for part in ("force", "Y(force).Data"):      # a channel's name, or its path without the record's
+        np.testing.assert_array_equal(read_recording(tmp_path / "pu.mat", column=part).signal, force)
     cells = np.empty((1, 2), dtype=object)
     cells[0, 0], cells[0, 1] = gs, force
     scipy.io.savemat(tmp_path / "cell.mat", {"runs": cells})
@@ -571,6 +577,7 @@ def test_tdms_channels_by_group_and_name_with_the_rate_of_the_channel(tmp_path):
     assert rec.format == "tdms" and rec.column == "Rig/Accel DE" and rec.fs_hz == pytest.approx(25600)
     assert any("named as vibration" in note for note in rec.notes)
     np.testing.assert_array_equal(read_recording(path, column="Rig/Tacho").signal, tacho)
+    np.testing.assert_array_equal(read_recording(path, column="Tacho").signal, tacho)   # group left out
     assert "Rig/Tacho (2000,)" in refused(path, "no variable 'Rig/Speed'", column="Rig/Speed")
     (tmp_path / "named.csv").write_bytes(path.read_bytes())    # found by content, not extension
     assert read_recording(tmp_path / "named.csv").format == "tdms"
