@@ -66,6 +66,11 @@ EVIDENCE_MAX_S = 30.0
 """Length of recording (s) whose envelope spectrum is reported as evidence."""
 SPEED_HINT_OFFSET = 0.005
 """Relative offset of the signal's shaft lines from the given speed worth a note (0.5 %)."""
+SPEED_DRIFT = 0.01
+"""Relative change of the shaft speed within a recording worth a warning (1 %: the fifth
+harmonic of a fault line then moves by several times its width)."""
+DRIFT_PARTS = 3
+"""Parts of a recording whose shaft speeds are compared for :data:`SPEED_DRIFT`."""
 MAX_RPM = 100_000
 """Fastest shaft speed accepted, rpm (beyond any rolling-element bearing's rating)."""
 
@@ -136,6 +141,29 @@ def _speed_hint(signal: np.ndarray, fs_hz: float, given_hz: float) -> str | None
             f"{found * 60:.0f}")
 
 
+def speed_drift_warning(signal: np.ndarray, fs_hz: float, shaft_hz: float) -> str | None:
+    """A warning if the shaft harmonics of the first, middle and last part of ``signal`` (its
+    first :data:`EVIDENCE_MAX_S`) sit more than :data:`SPEED_DRIFT` apart near ``shaft_hz``
+    (Hz); None if they do not, or where no part is long enough to resolve such a change or
+    shows its shaft harmonics clearly."""
+    head = signal[:round(EVIDENCE_MAX_S * fs_hz)]
+    resolving_s = 2.0 / (SPEED_DRIFT * SHAFT_HARMONICS * shaft_hz)     # half the drift per bin
+    if (len(head) / DRIFT_PARTS / fs_hz < resolving_s
+            or SHAFT_HARMONICS * shaft_hz * (1 + SPEED_TOLERANCE) >= fs_hz / 2):
+        return None
+    speeds = []
+    for part in np.array_split(head, DRIFT_PARTS):
+        found, lines_db = read_shaft_speed(part, fs_hz, shaft_hz)
+        if np.sum(lines_db >= SHAFT_LINE_DB) >= MIN_SHAFT_LINES:
+            speeds.append(found)
+    if len(speeds) < 2 or max(speeds) / min(speeds) - 1.0 <= SPEED_DRIFT:
+        return None
+    return (f"the shaft speed changes during the recording: its harmonics sit between "
+            f"{min(speeds) * 60:.0f} and {max(speeds) * 60:.0f} rpm in its parts, and the fault "
+            "lines smear as much; give --tacho or --speed-column, or diagnose a part at steady "
+            "speed")
+
+
 def _evidence(signal: np.ndarray, fs_hz: float, shaft_hz: float,
               geometry: BearingGeometry, scale: float = 1.0):
     """The envelope evidence of ``signal`` read at ``fs_hz`` and ``shaft_hz`` (Hz, time-scaled
@@ -160,6 +188,8 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     window_s = float(model.metadata_["record_duration_s"])
     warnings = check_signal(signal, fs_hz, min_duration_s=min(window_s, 0.5))
     speed = resolve_speed(signal, fs_hz, rpm, speed_source)
+    drift = speed_drift_warning(signal, fs_hz, speed.shaft_hz)
+    warnings += [drift] if drift else []
     scale, scale_note = _analysis_scale(signal, fs_hz, speed, geometry, window_s, model.healthy_peak_sk_)
     fs_read, shaft_read = fs_hz * scale, speed.shaft_hz * scale      # as analysed
     windows = windows_of(signal, fs_read, window_s)

@@ -11,7 +11,7 @@ import pytest
 import skops.io as sio
 
 from ballpass.datasets import load_dataset
-from ballpass.diagnose.diagnosis import diagnose_signal, windows_of
+from ballpass.diagnose.diagnosis import diagnose_signal, speed_drift_warning, windows_of
 from ballpass.diagnose.features import EnvelopeEvidence
 from ballpass.diagnose.model_store import load_model, save_model
 from ballpass.diagnose.novelty import NOVEL_SHARE
@@ -265,6 +265,22 @@ def test_a_given_speed_off_the_shaft_lines_gets_a_note(small_model):
     hint = [n for n in nameplate.notes if "shaft harmonics sit" in n]
     assert len(hint) == 1 and "--rpm 1797" in hint[0], nameplate.notes
     assert nameplate.shaft_hz == pytest.approx(1750.0 / 60)     # a note, not a correction
+
+
+@pytest.mark.parametrize("fluctuation, warned", [(0.0, False), (0.004, False), (0.03, True)])
+def test_a_speed_that_changes_during_the_recording_is_warned_of(fluctuation, warned, small_model):
+    """A slow swing of the shaft speed (period 20 s) over 10 s: its thirds run up to 1.4 % apart
+    at 3 % amplitude (warned), 0.2 % at 0.4 % (not)."""
+    geometry = bearing_by_name("6205")
+    spec = RecordSpec(fault="outer", geometry=geometry, shaft_hz=29.95, load_n=500.0,
+                      defect_length_m=1e-3, resonances=(Resonance(3000.0, 0.05),), snr_db=20.0,
+                      shaft_harmonic_levels=(0.3, 0.2, 0.1, 0.1, 0.1), speed_fluctuation=fluctuation,
+                      speed_fluctuation_hz=0.05, seed=8)
+    signal = synthesize([spec], 12000.0, 10.0)[0]
+    result = diagnose_signal(signal, 12000.0, geometry, small_model[0], rpm=1797.0)
+    drift = [w for w in result.warnings if "shaft speed changes" in w]
+    assert bool(drift) == warned, result.warnings
+    assert speed_drift_warning(signal[:24000], 12000.0, 29.95) is None    # 2 s: parts too short
 
 
 def test_missing_speed_is_refused(small_model):
