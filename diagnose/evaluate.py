@@ -4,9 +4,11 @@ The manifest has one row per recording with the columns ``file`` (relative to th
 folder), ``fs_hz``, ``rpm``, ``fault`` (healthy/outer/inner/ball, in any case; the common
 synonyms of :data:`FAULT_SYNONYMS` too), ``size_mm`` and the geometry ``balls``,
 ``ball_diameter_mm``, ``pitch_diameter_mm``, ``contact_angle_deg``; other columns are ignored
-(``bearing`` names the geometry in the report). Optional: ``baseline``, a recording of the same
-machine in good condition (relative to the manifest's folder; empty for none), and
-``baseline_fs_hz``, its rate if it differs from ``fs_hz`` and its file does not say.
+(``bearing`` names the geometry in the report). Optional: ``column``, the signal to read in a
+file of several (a name or 0-based index, as ``diagnose --column``; empty: the default);
+``baseline``, a recording of the same machine in good condition (relative to the manifest's
+folder; empty for none), and ``baseline_fs_hz``, its rate if it differs from ``fs_hz`` and its
+file does not say.
 
 The whole manifest is checked before the first recording is diagnosed: every listed file exists,
 every number is one, every geometry can exist; a problem is reported with its line. Empty cells
@@ -241,7 +243,8 @@ def _evaluate_row(diagnose: DiagnoseFn, row: pd.Series, index: int, resample_hz:
     try:
         result = diagnose(row["path"], fs_hz=_known(row["fs_hz"]),
                           rpm=_known(row["rpm"]) or "auto", geometry=geometry_of(row),
-                          resample_hz=resample_hz, baseline_path=row["baseline_path"],
+                          column=_column_of(row), resample_hz=resample_hz,
+                          baseline_path=row["baseline_path"],
                           baseline_fs_hz=_known(row.get("baseline_fs_hz")),
                           rate_option="the manifest's fs_hz column")
     except SpeedUnreadable:     # a speed read from the signal that cannot be used: no call
@@ -249,6 +252,17 @@ def _evaluate_row(diagnose: DiagnoseFn, row: pd.Series, index: int, resample_hz:
     except InputError as exc:   # this recording cannot be diagnosed: kept, as refused
         result = f"line {_line(index)}: {exc}"
     return {**entry, **_outcome(result)}
+
+
+def _column_of(row: pd.Series) -> str | None:
+    """The manifest row's ``column`` cell as ``diagnose --column`` takes it (None: empty or no
+    such column; an index read as 2.0 by pandas is "2")."""
+    cell = row.get("column")
+    if _blank(cell):
+        return None
+    if isinstance(cell, float) and cell.is_integer():
+        return str(int(cell))
+    return str(cell).strip()
 
 
 def _known(cell) -> float | None:

@@ -414,6 +414,18 @@ def test_empty_cells_are_unknowns_and_labels_may_be_synonyms(files, small_model_
     assert "sampling rate is unknown; give it with the manifest's fs_hz column" in no_rate["refused_because"]
 
 
+def test_a_manifest_column_picks_the_signal_of_a_file_of_several(files, small_model_file, capsys):
+    outer, healthy = np.load(files["outer.npy"]), np.load(files["healthy.npy"])
+    pd.DataFrame({"DE": healthy, "FE": outer}).to_csv(files["folder"] / "two.csv", index=False)
+    table = pd.DataFrame([{**MANIFEST_ROW, "file": "two.csv", "column": c} for c in ("FE", 1, None)])
+    table.to_csv(files["folder"] / "manifest_columns.csv", index=False)
+    code, out, err = run(["evaluate", "--manifest", files["folder"] / "manifest_columns.csv",
+                          "--model", small_model_file, "--json"], capsys)
+    assert code == 0, err
+    by_name, by_index, default = (r["verdict"] for r in json.loads(out)["records"])
+    assert by_name == by_index == "outer" and default != "outer"      # the default reads DE
+
+
 def test_evaluate_json_is_strict_json(files, small_model_file, capsys):
     manifest = write_manifest(files["folder"], "manifest_unknown_size.csv", {"size_mm": None})
     code, out, err = run(["evaluate", "--manifest", manifest, "--model", small_model_file, "--json"], capsys)
