@@ -2,7 +2,7 @@
 
 The manifest has one row per recording with the columns ``file`` (relative to the manifest's
 folder), ``fs_hz``, ``rpm``, ``fault`` (healthy/outer/inner/ball, in any case; the common
-synonyms of :data:`FAULT_SYNONYMS` too), ``size_mm`` and the geometry ``balls``,
+synonyms of :data:`FAULT_SYNONYMS` too), ``size_mm`` (optional) and the geometry ``balls``,
 ``ball_diameter_mm``, ``pitch_diameter_mm``, ``contact_angle_deg``; other columns are ignored
 (``bearing`` names the geometry in the report). Optional: ``column``, the signal to read in a
 file of several (a name or 0-based index, as ``diagnose --column``; empty: the default);
@@ -36,7 +36,7 @@ from .diagnosis import SpeedUnreadable
 from .verdict import MIN_SIZE_SKILL, UNCERTAIN, Diagnosis
 
 GEOMETRY_COLUMNS = ("balls", "ball_diameter_mm", "pitch_diameter_mm", "contact_angle_deg")
-REQUIRED_COLUMNS = ("file", "fs_hz", "rpm", "fault", "size_mm", *GEOMETRY_COLUMNS)
+REQUIRED_COLUMNS = ("file", "fs_hz", "rpm", "fault", *GEOMETRY_COLUMNS)
 """Columns of a manifest; without the geometry columns a ``bearing`` column naming catalogue
 bearings (or test rigs) stands in for them."""
 POSITIVE_COLUMNS = ("fs_hz", "rpm", "balls", "ball_diameter_mm", "pitch_diameter_mm")
@@ -119,6 +119,8 @@ def read_manifest(path: Path) -> pd.DataFrame:
     if table.empty:
         raise InputError(f"manifest {path} lists no recordings; add one line per file")
     table = table.copy()
+    if "size_mm" not in table:      # no sizes known: nothing to score them against
+        table["size_mm"] = np.nan
     _check_cells(path, table)
     table["path"] = [path.parent / str(f).strip() for f in table["file"]]
     baselines = table["baseline"] if "baseline" in table else pd.Series([None] * len(table))
@@ -364,7 +366,8 @@ def format_evaluation(ev: Evaluation) -> str:
         f"overall accuracy {ev.overall_accuracy:.1%}; uncertain {ev.uncertain_share:.1%}; "
         f"confident wrong calls {ev.confident_wrong}; "
         + (f"refused {ev.refused}; " if ev.refused else "")
-        + f"size MAE {ev.size_mae_mm:.3f} mm; "
-        f"size order concordance {ev.size_order_concordance:.2f}{_size_caveat(ev)}",
+        + (f"size MAE {ev.size_mae_mm:.3f} mm; "
+           f"size order concordance {ev.size_order_concordance:.2f}{_size_caveat(ev)}"
+           if math.isfinite(ev.size_mae_mm) else "no size scored (no fault called right of a known size)"),
     ]
     return "\n".join(parts)

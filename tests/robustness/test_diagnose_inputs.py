@@ -426,6 +426,16 @@ def test_a_manifest_column_picks_the_signal_of_a_file_of_several(files, small_mo
     assert by_name == by_index == "outer" and default != "outer"      # the default reads DE
 
 
+def test_a_manifest_without_sizes_is_evaluated_without_scoring_them(files, small_model_file, capsys):
+    table = pd.DataFrame([MANIFEST_ROW, {**MANIFEST_ROW, "file": "healthy.npy", "fault": "healthy"}])
+    table.drop(columns="size_mm").to_csv(files["folder"] / "manifest_no_sizes.csv", index=False)
+    code, out, err = run(["evaluate", "--manifest", files["folder"] / "manifest_no_sizes.csv",
+                          "--model", small_model_file], capsys)
+    assert code == 0, err
+    assert out.rstrip().endswith("no size scored (no fault called right of a known size)")
+    assert "outer" in out.splitlines()[1]
+
+
 def test_evaluate_json_is_strict_json(files, small_model_file, capsys):
     manifest = write_manifest(files["folder"], "manifest_unknown_size.csv", {"size_mm": None})
     code, out, err = run(["evaluate", "--manifest", manifest, "--model", small_model_file, "--json"], capsys)
