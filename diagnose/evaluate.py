@@ -61,6 +61,7 @@ class Evaluation:
     records: pd.DataFrame
     confusion: pd.DataFrame
     per_class: pd.DataFrame
+    per_bearing: pd.DataFrame
     overall_accuracy: float
     uncertain_share: float
     confident_wrong: int
@@ -78,6 +79,7 @@ class Evaluation:
             "size_mae_mm": self.size_mae_mm,
             "size_order_concordance": self.size_order_concordance,
             "per_class": self.per_class.reset_index().to_dict(orient="records"),
+            "per_bearing": self.per_bearing.reset_index().to_dict(orient="records"),
         }
 
     def to_dict(self) -> dict:
@@ -241,7 +243,8 @@ def evaluate_manifest(manifest: Path, diagnose: DiagnoseFn, resample_hz: float |
 
 def _evaluate_row(diagnose: DiagnoseFn, row: pd.Series, index: int, resample_hz: float | None) -> dict:
     """The evaluation row of manifest row ``index``: its label and what ``diagnose`` made of it."""
-    entry = {"file": row["file"], "truth": row["fault"], "size_mm": float(row["size_mm"])}
+    entry = {"file": row["file"], "truth": row["fault"], "size_mm": float(row["size_mm"]),
+             "bearing": geometry_of(row).name}
     try:
         result = diagnose(row["path"], fs_hz=_known(row["fs_hz"]),
                           rpm=_known(row["rpm"]) or "auto", geometry=geometry_of(row),
@@ -292,6 +295,8 @@ def summarise(records: pd.DataFrame) -> Evaluation:
     """Confusion matrix, per-class accuracy, uncertain share and size figures."""
     if "refused_because" not in records:
         records = records.assign(refused_because=None)
+    if "bearing" not in records:
+        records = records.assign(bearing="")
     refused = records["verdict"] == REFUSED
     labels = [*FAULT_TYPES, UNCERTAIN, *([REFUSED] if refused.any() else [])]
     confusion = pd.crosstab(pd.Categorical(records["truth"], categories=FAULT_TYPES),
@@ -299,15 +304,19 @@ def summarise(records: pd.DataFrame) -> Evaluation:
                             rownames=["truth"], colnames=["verdict"], dropna=False)
     right = records["verdict"] == records["truth"]
     uncertain = records["verdict"] == UNCERTAIN
-    per_class = records.assign(right=right, uncertain=uncertain, refused=refused,
-                               wrong=~right & ~uncertain & ~refused).groupby("truth").agg(
-        n=("right", "size"), accuracy=("right", "mean"), uncertain=("uncertain", "mean"),
-        confident_wrong=("wrong", "sum"), refused=("refused", "sum"))
+    outcomes = records.assign(right=right, uncertain=uncertain, refused=refused,
+                              wrong=~right & ~uncertain & ~refused)
+
+    def shares(by: str) -> pd.DataFrame:
+        return outcomes.groupby(by).agg(
+            n=("right", "size"), accuracy=("right", "mean"), uncertain=("uncertain", "mean"),
+            confident_wrong=("wrong", "sum"), refused=("refused", "sum"))
+
     sized = records[right & (records["size_mm"] > 0) & records["predicted_size_mm"].notna()]
     size_mae = float((sized["predicted_size_mm"] - sized["size_mm"]).abs().mean()) \
         if len(sized) else float("nan")
     return Evaluation(
-        records=records, confusion=confusion, per_class=per_class,
+        records=records, confusion=confusion, per_class=shares("truth"), per_bearing=shares("bearing"),
         overall_accuracy=float(right.mean()), uncertain_share=float(uncertain.mean()),
         confident_wrong=int((~right & ~uncertain & ~refused).sum()), refused=int(refused.sum()),
         size_mae_mm=size_mae,
@@ -343,11 +352,12 @@ def _size_caveat(ev: Evaluation) -> str:
 def format_evaluation(ev: Evaluation) -> str:
     """The per-record table, confusion matrix and summary as text (the reasons for refused
     recordings listed below the table)."""
-    table = ev.records.drop(columns=["size_stated", "refused_because"])   # said below
+    table = ev.records.drop(columns=["size_stated", "refused_because", "bearing"])   # said below
     if table["novelty"].isna().all():    # no baselines in this manifest
         table = table.drop(columns="novelty")
     refused = ev.records[ev.records["verdict"] == REFUSED]
-    per_class = ev.per_class if ev.refused else ev.per_class.drop(columns="refused")
+    per_class, per_bearing = ((t if ev.refused else t.drop(columns="refused"))
+                              for t in (ev.per_class, ev.per_bearing))
     for column, fmt in [("rpm", "{:.0f}"), ("probability", "{:.2f}"), ("predicted_size_mm", "{:.2f}"),
                         ("agreement", "{:.0%}"), ("novelty", "{:.0%}")]:
         if column not in table:
@@ -363,6 +373,8 @@ def format_evaluation(ev: Evaluation) -> str:
         "per class:",
         per_class.to_string(float_format=lambda v: f"{v:.2f}"),
         "",
+        *(["per bearing:", per_bearing.to_string(float_format=lambda v: f"{v:.2f}"), ""]
+          if len(per_bearing) > 1 else []),
         f"overall accuracy {ev.overall_accuracy:.1%}; uncertain {ev.uncertain_share:.1%}; "
         f"confident wrong calls {ev.confident_wrong}; "
         + (f"refused {ev.refused}; " if ev.refused else "")

@@ -200,6 +200,18 @@ def test_evaluation_says_when_the_sizes_scored_are_not_stated():
     assert "size_stated" not in stated
 
 
+def test_evaluation_is_broken_down_per_bearing_when_it_covers_several():
+    records = pd.DataFrame({
+        "file": list("abc"), "truth": ["inner", "inner", "healthy"], "size_mm": [0.2, 0.2, 0.0],
+        "rpm": [1797.0] * 3, "verdict": ["inner", "uncertain", "healthy"], "most_likely": ["inner"] * 3,
+        "probability": [0.9] * 3, "predicted_size_mm": [None] * 3, "size_stated": [False] * 3,
+        "agreement": [1.0] * 3, "novelty": [np.nan] * 3, "bearing": ["6205", "6205", "6203"]})
+    ev = summarise(records)
+    assert ev.per_bearing.loc["6205", "accuracy"] == 0.5 and ev.per_bearing.loc["6203", "n"] == 1
+    assert "per bearing:" in format_evaluation(ev)
+    assert "per bearing:" not in format_evaluation(summarise(records.assign(bearing="6205")))
+
+
 def test_column_all_diagnoses_every_channel(tmp_path, small_model_file, capsys):
     """A two-channel file (a faulty and a sound bearing): one verdict per channel, labelled."""
     path = tmp_path / "two.csv"
