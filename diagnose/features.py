@@ -215,6 +215,19 @@ def _analyse(batch: _Batch, opts: FeatureOptions) -> tuple[dict[str, NDArray], D
     return columns, dem
 
 
+def clean_harmonics(dem: Demodulation, orders: NDArray, opts: FeatureOptions) -> NDArray[np.bool_]:
+    """Which harmonics of each fault family (N, 3, K) are *clean*: farther than
+    ``opts.clean_tolerance`` from every shaft order and every stronger family's line (where none
+    is, the farthest one)."""
+    n_fault = len(FAULT_FAMILIES)
+    peaks = dem.lines.peak_db[:, :n_fault]
+    found = orders[:, :n_fault] * (1.0 + dem.lines.slip[:, :n_fault])
+    separation = harmonic_separation(found, sideband_orders(orders), peaks.mean(axis=2), opts.harmonics)
+    clean = separation > opts.clean_tolerance
+    return clean | (~clean.any(axis=2, keepdims=True)
+                    & (separation == separation.max(axis=2, keepdims=True)))
+
+
 def _line_columns(dem: Demodulation, orders: NDArray, opts: FeatureOptions) -> dict[str, NDArray]:
     lines = dem.lines
     k_max = opts.harmonics
@@ -229,10 +242,7 @@ def _line_columns(dem: Demodulation, orders: NDArray, opts: FeatureOptions) -> d
             out[f"{fault}_h{k + 1}_sb_db"] = lines.sideband_db[:, f, k]
     peaks = lines.peak_db[:, :n_fault]                                           # (N, 3, K)
     prominence = peaks.mean(axis=2)
-    found = orders[:, :n_fault] * (1.0 + lines.slip[:, :n_fault])
-    separation = harmonic_separation(found, sideband_orders(orders), prominence, k_max)
-    clean = separation > opts.clean_tolerance
-    clean |= ~clean.any(axis=2, keepdims=True) & (separation == separation.max(axis=2, keepdims=True))
+    clean = clean_harmonics(dem, orders, opts)
     clean_prominence = (peaks * clean).sum(axis=2) / clean.sum(axis=2)
     for f, fault in enumerate(FAULT_FAMILIES):
         others = [g for g in range(n_fault) if g != f]
@@ -333,6 +343,9 @@ class EnvelopeEvidence:
         over clean harmonics only, and over the best other family.
     harmonics_db : dict of str to ndarray, shape (K,)
         Peak prominence of each harmonic (dB), every family.
+    clean_mask : dict of str to ndarray of bool, shape (K,)
+        Per fault family, which harmonics are clean (:func:`clean_harmonics`): those
+        ``clean_prominence_db`` averages.
     sidebands_db : dict of str to ndarray, shape (K,)
         Mean peak prominence (dB) of each harmonic's two modulation sidebands (1 order for
         ``bpfo`` and ``bpfi``, FTF for ``two_bsf``; 0 for ``ftf``).
@@ -352,6 +365,7 @@ class EnvelopeEvidence:
     clean_prominence_db: dict[str, float]
     dominance_db: dict[str, float]
     harmonics_db: dict[str, NDArray[np.float64]]
+    clean_mask: dict[str, NDArray[np.bool_]]
     sidebands_db: dict[str, NDArray[np.float64]]
     band: BandChoice
     freqs_hz: NDArray[np.float64]
@@ -387,6 +401,7 @@ def envelope_evidence(
     opts = FeatureOptions(**options)
     batch = _validated(signal, fs_hz, shaft_hz, geometry, opts)
     columns, dem = _analyse(batch, opts)
+    clean = clean_harmonics(dem, batch.orders, opts)[0]
     shaft = float(batch.shaft_hz[0])
     orders = batch.orders[0]
     first = dem.lines.line_orders[0, :, 0] * shaft
@@ -402,6 +417,7 @@ def envelope_evidence(
         clean_prominence_db=per_fault["clean_prominence"],
         dominance_db=per_fault["dominance"],
         harmonics_db={family: dem.lines.peak_db[0, f].copy() for f, family in enumerate(LINE_FAMILIES)},
+        clean_mask={family: clean[f] for f, family in enumerate(FAULT_FAMILIES)},
         sidebands_db={family: dem.lines.sideband_db[0, f].copy() for f, family in enumerate(LINE_FAMILIES)},
         band=dem.choice,
         freqs_hz=np.arange(dem.ses.shape[1]) * dem.df_hz,

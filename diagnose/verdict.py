@@ -26,12 +26,16 @@ class LineEvidence:
         Prominence of harmonics k = 1.. over the local envelope-spectrum background, dB.
     prominence_db : float
         The family's summary prominence (mean over its clean harmonics), dB.
+    clean : tuple of bool
+        Which harmonics are clean (off the shaft orders and the stronger families' lines), those
+        ``prominence_db`` averages; empty: not known (all shown as counted).
     """
 
     family: str
     fundamental_hz: float
     harmonics_db: tuple[float, ...]
     prominence_db: float
+    clean: tuple[bool, ...] = ()
 
 
 @dataclass
@@ -109,9 +113,14 @@ class Diagnosis:
                      + f", {self.duration_s:.1f} s")
         lines.append("  envelope-spectrum evidence (harmonics k=1.. in dB over background):")
         for ev in self.evidence:
-            harmonics = " ".join(f"{h:+.1f}" for h in ev.harmonics_db)
+            counted = ev.clean or (True,) * len(ev.harmonics_db)
+            harmonics = " ".join(f"{h:+.1f}" if c else f"({h:+.1f})"
+                                 for h, c in zip(ev.harmonics_db, counted, strict=True))
             lines.append(f"    {ev.family:6s} {ev.fundamental_hz:8.2f} Hz: "
                          f"{ev.prominence_db:+5.1f} dB  [{harmonics}]")
+        if any(not all(ev.clean) for ev in self.evidence):
+            lines.append("    (in parentheses: on a shaft order or a stronger family's line; not "
+                         "in the dB before the brackets)")
         if self.baseline:
             lines.append(f"  baseline: {self.baseline.get('summary', '')}")
         lines.extend(f"  why: {r}" for r in self.reasons)

@@ -128,6 +128,22 @@ def test_clear_faults_are_diagnosed(small_model):
         assert strongest.family == family
 
 
+def test_the_evidence_says_which_harmonics_its_level_counts(small_model):
+    """Each family's dB is the mean of its clean harmonics; the text puts the others in
+    parentheses."""
+    signal, fs = _record("outer", seed=3)
+    result = diagnose_signal(signal, fs, bearing_by_name("6205"), small_model[0], rpm=1797.0)
+    text = result.to_text()
+    for line in result.evidence:
+        counted = np.array(line.clean)
+        assert counted.any() and len(counted) == len(line.harmonics_db)
+        assert line.prominence_db == pytest.approx(np.mean(np.array(line.harmonics_db)[counted]))
+        shown = " ".join(f"{h:+.1f}" if c else f"({h:+.1f})"
+                         for h, c in zip(line.harmonics_db, counted, strict=True))
+        assert f"[{shown}]" in text
+    assert ("in parentheses: on a shaft order" in text) == (not all(np.all(e.clean) for e in result.evidence))
+
+
 def test_healthy_record_is_not_a_confident_fault(small_model):
     model, _ = small_model
     signal, fs = _record("healthy", seed=5)
@@ -314,6 +330,7 @@ def _evidence_on(found_orders: dict[str, float], harmonics_db: dict[str, list[fl
         found_hz={families[f]: o * shaft_hz for f, o in found_orders.items()},
         prominence_db={}, clean_prominence_db={}, dominance_db={},
         harmonics_db={families[f]: np.array(db) for f, db in harmonics_db.items()},
+        clean_mask={families[f]: np.ones(len(db), bool) for f, db in harmonics_db.items()},
         sidebands_db={families[f]: np.array((sidebands_db or {}).get(f, np.zeros(len(db))), dtype=float)
                       for f, db in harmonics_db.items()},
         band=None, freqs_hz=freqs, ses=ses, background=np.ones_like(freqs), analysis_fs_hz=9000.0)
