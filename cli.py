@@ -396,7 +396,8 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
 def _add_evaluate(sub) -> None:
     p = sub.add_parser("evaluate", help="diagnose every recording of a labelled manifest")
     p.add_argument("--manifest", type=Path, required=True,
-                   help="CSV with file, fs_hz, rpm, fault, size_mm and the geometry columns")
+                   help="CSV with file, fs_hz, rpm, fault and the geometry columns (or "
+                        "bearing); optional size_mm, column, baseline, baseline_fs_hz")
     p.add_argument("--resample", type=positive_float, default=None, metavar="HZ",
                    help="bring every file to this rate first (e.g. 9000)")
     p.add_argument("--rpm-auto", action="store_true",
