@@ -20,10 +20,11 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
-from ballpass.diagnose.diagnosis import SpeedUnreadable, diagnose_signal, resample_to
+from ballpass.diagnose.diagnosis import diagnose_signal, resample_to
 from ballpass.diagnose.evaluate import geometry_of, read_manifest
 from ballpass.diagnose.model_store import load_default_model
 from ballpass.diagnose.readers import read_recording
+from ballpass.diagnose.speed_source import SpeedUnreadable
 from ballpass.diagnose.verdict import UNCERTAIN
 
 DEFAULT_MANIFEST = Path(__file__).resolve().parents[2] / "shared" / "data" / "real" / "manifest.csv"

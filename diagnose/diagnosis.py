@@ -42,15 +42,9 @@ from .order_tracking import (
 )
 from .preprocess import ANALYSIS_FS_HZ, rational_ratio
 from .readers import read_recording
-from .shaft_speed import (
-    MIN_SHAFT_LINES,
-    SHAFT_HARMONICS,
-    SHAFT_LINE_DB,
-    SPEED_TOLERANCE,
-    read_shaft_speed,
-)
 from .signal_checks import WHITE_FLATNESS, check_signal, spectral_flatness
 from .speed_scaling import check_recording_holds, in_real_time, resonance_scale, time_scale
+from .speed_source import Speed, SpeedUnreadable, resolve_speed, speed_drift_warning
 from .verdict import UNCERTAIN, Diagnosis, LineEvidence
 from .verdict_checks import FAMILY_OF_FAULT, weigh_baseline, weigh_evidence, weigh_impulsiveness
 
@@ -64,32 +58,6 @@ MAX_WINDOWS = 64
 """Windows analysed at most (spread evenly over a long recording)."""
 EVIDENCE_MAX_S = 30.0
 """Length of recording (s) whose envelope spectrum is reported as evidence."""
-SPEED_HINT_OFFSET = 0.005
-"""Relative offset of the signal's shaft lines from the given speed worth a note (0.5 %)."""
-SPEED_DRIFT = 0.01
-"""Relative change of the shaft speed within a recording worth a warning (1 %: the fifth
-harmonic of a fault line then moves by several times its width)."""
-DRIFT_PARTS = 3
-"""Parts of a recording whose shaft speeds are compared for :data:`SPEED_DRIFT`."""
-MAX_RPM = 100_000
-"""Fastest shaft speed accepted, rpm (beyond any rolling-element bearing's rating)."""
-
-
-class SpeedUnreadable(InputError):
-    """``--rpm auto`` found no trustworthy shaft speed, and the one it read cannot be analysed."""
-
-
-@dataclass(frozen=True)
-class Speed:
-    """The shaft frequency used (Hz), where it came from, why it is doubtful (if it is), and a
-    note when the signal's shaft lines sit at another speed than the one given."""
-
-    shaft_hz: float
-    source: str
-    doubt: str | None = None
-    hint: str | None = None
-
-
 def windows_of(signal: np.ndarray, fs_hz: float, window_s: float) -> np.ndarray:
     """Half-overlapping windows of ``window_s`` seconds, shape ``(N, T)``; the whole signal if
     it is shorter than one window."""
@@ -100,68 +68,6 @@ def windows_of(signal: np.ndarray, fs_hz: float, window_s: float) -> np.ndarray:
     if len(starts) > MAX_WINDOWS:
         starts = starts[np.linspace(0, len(starts) - 1, MAX_WINDOWS).round().astype(int)]
     return np.stack([signal[s:s + length] for s in starts])
-
-
-def resolve_speed(signal: np.ndarray, fs_hz: float, rpm: float | str | None,
-                  given_as: str = "given") -> Speed:
-    """The shaft speed from ``rpm`` (a number, "auto" to estimate it, or None: refused); the
-    shaft lines are read from the first :data:`EVIDENCE_MAX_S` of ``signal``. ``given_as``
-    says where a number came from."""
-    if rpm is None:
-        raise InputError("give the shaft speed with --rpm RPM, or --rpm auto to estimate it")
-    head = signal[:round(EVIDENCE_MAX_S * fs_hz)]
-    if rpm == "auto":
-        shaft, lines_db = read_shaft_speed(head, fs_hz)
-        seen = int(np.sum(lines_db >= SHAFT_LINE_DB))
-        source = (f"estimated from the signal ({shaft * 60:.0f} rpm; {seen} of {len(lines_db)} "
-                  f"shaft harmonics {SHAFT_LINE_DB:.0f} dB over the background)")
-        doubt = None
-        if seen < MIN_SHAFT_LINES:
-            doubt = (f"the shaft speed could not be read from the signal (only {seen} of "
-                     f"{len(lines_db)} harmonics of {shaft * 60:.0f} rpm stand out); give --rpm")
-        return Speed(shaft, source, doubt)
-    rpm = float(rpm)
-    if not (math.isfinite(rpm) and 0 < rpm <= MAX_RPM):
-        raise InputError(f"shaft speed {rpm:g} rpm is not plausible; give --rpm in rpm "
-                         f"(0 < rpm <= {MAX_RPM})")
-    return Speed(rpm / 60.0, given_as, hint=_speed_hint(head, fs_hz, rpm / 60.0))
-
-
-def _speed_hint(signal: np.ndarray, fs_hz: float, given_hz: float) -> str | None:
-    """A note if the shaft harmonics clearly sit more than :data:`SPEED_HINT_OFFSET` from the
-    given speed (Hz), within the range the refinement searches; the given speed is still used."""
-    if SHAFT_HARMONICS * given_hz * (1 + SPEED_TOLERANCE) >= fs_hz / 2:
-        return None
-    found, lines_db = read_shaft_speed(signal, fs_hz, given_hz)
-    offset = found / given_hz - 1.0
-    if np.sum(lines_db >= SHAFT_LINE_DB) < MIN_SHAFT_LINES or abs(offset) < SPEED_HINT_OFFSET:
-        return None
-    return (f"the shaft harmonics sit at {found * 60:.0f} rpm, {offset:+.1%} from the "
-            f"{given_hz * 60:.0f} rpm given; if the machine ran at that speed, give --rpm "
-            f"{found * 60:.0f}")
-
-
-def speed_drift_warning(signal: np.ndarray, fs_hz: float, shaft_hz: float) -> str | None:
-    """A warning if the shaft harmonics of the first, middle and last part of ``signal`` (its
-    first :data:`EVIDENCE_MAX_S`) sit more than :data:`SPEED_DRIFT` apart near ``shaft_hz``
-    (Hz); None if they do not, or where no part is long enough to resolve such a change or
-    shows its shaft harmonics clearly."""
-    head = signal[:round(EVIDENCE_MAX_S * fs_hz)]
-    resolving_s = 2.0 / (SPEED_DRIFT * SHAFT_HARMONICS * shaft_hz)     # half the drift per bin
-    if (len(head) / DRIFT_PARTS / fs_hz < resolving_s
-            or SHAFT_HARMONICS * shaft_hz * (1 + SPEED_TOLERANCE) >= fs_hz / 2):
-        return None
-    speeds = []
-    for part in np.array_split(head, DRIFT_PARTS):
-        found, lines_db = read_shaft_speed(part, fs_hz, shaft_hz)
-        if np.sum(lines_db >= SHAFT_LINE_DB) >= MIN_SHAFT_LINES:
-            speeds.append(found)
-    if len(speeds) < 2 or max(speeds) / min(speeds) - 1.0 <= SPEED_DRIFT:
-        return None
-    return (f"the shaft speed changes during the recording: its harmonics sit between "
-            f"{min(speeds) * 60:.0f} and {max(speeds) * 60:.0f} rpm in its parts, and the fault "
-            "lines smear as much; give --tacho or --speed-column, or diagnose a part at steady "
-            "speed")
 
 
 def _evidence(signal: np.ndarray, fs_hz: float, shaft_hz: float,

@@ -32,7 +32,7 @@ import pandas as pd
 from ..errors import InputError
 from ..simulate.catalogue import bearing_by_name
 from ..simulate.geometry import BearingGeometry
-from .diagnosis import SpeedUnreadable
+from .speed_source import SpeedUnreadable
 from .verdict import MIN_SIZE_SKILL, UNCERTAIN, Diagnosis
 
 GEOMETRY_COLUMNS = ("balls", "ball_diameter_mm", "pitch_diameter_mm", "contact_angle_deg")

@@ -11,10 +11,11 @@ import pytest
 import skops.io as sio
 
 from ballpass.datasets import load_dataset
-from ballpass.diagnose.diagnosis import diagnose_signal, speed_drift_warning, windows_of
+from ballpass.diagnose.diagnosis import diagnose_signal, windows_of
 from ballpass.diagnose.features import EnvelopeEvidence
 from ballpass.diagnose.model_store import load_model, save_model
 from ballpass.diagnose.novelty import NOVEL_SHARE
+from ballpass.diagnose.speed_source import speed_drift_warning
 from ballpass.diagnose.training import dataset_features, model_feature_columns, train_model
 from ballpass.diagnose.verdict import MIN_SIZE_SKILL, UNCERTAIN, LineEvidence
 from ballpass.diagnose.verdict_checks import weigh_evidence
