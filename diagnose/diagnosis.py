@@ -96,9 +96,9 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     speed = resolve_speed(signal, fs_hz, rpm, speed_source)
     drift = speed_drift_warning(signal, fs_hz, speed.shaft_hz)
     warnings += [drift] if drift else []
-    scale, scale_note = _analysis_scale(signal, fs_hz, speed, geometry, window_s, model.healthy_peak_sk_)
+    scale, scale_note, windows = _analysis_scale(signal, fs_hz, speed, geometry, window_s,
+                                                 model.healthy_peak_sk_)
     fs_read, shaft_read = fs_hz * scale, speed.shaft_hz * scale      # as analysed
-    windows = windows_of(signal, fs_read, window_s)
     try:
         check_recording_holds(geometry, speed.shaft_hz, fs_hz, len(signal) / fs_hz, window_s, scale)
         features = extract_features(windows, fs_read, shaft_read, geometry)
@@ -175,17 +175,20 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
 
 
 def _analysis_scale(signal: np.ndarray, fs_hz: float, speed: Speed, geometry: BearingGeometry,
-                    window_s: float, healthy_sk: float) -> tuple[float, list[str]]:
+                    window_s: float, healthy_sk: float) -> tuple[float, list[str], np.ndarray]:
     """The time scale the recording is analysed at (:mod:`~ballpass.diagnose.speed_scaling`):
     the shaft's (too fast or slow for the model), else, for a shaft that is not too slow, the
-    one bringing impacts ringing above the analysis range into it; and the note saying why."""
+    one bringing impacts ringing above the analysis range into it; the note saying why; and the
+    recording's windows at that scale."""
     scale = time_scale(geometry, speed.shaft_hz, fs_hz, window_s)
+    windows = windows_of(signal, fs_hz * scale, window_s)
     if scale <= 1.0:
-        high, note = resonance_scale(windows_of(signal, fs_hz * scale, window_s), fs_hz * scale,
-                                     speed.shaft_hz * scale, geometry, window_s, healthy_sk)
+        high, note = resonance_scale(windows, fs_hz * scale, speed.shaft_hz * scale, geometry,
+                                     window_s, healthy_sk)
         if note:
-            return scale * high, [*_scaling_note(scale, speed, window_s), note]
-    return scale, _scaling_note(scale, speed, window_s)
+            return (scale * high, [*_scaling_note(scale, speed, window_s), note],
+                    windows_of(signal, fs_hz * scale * high, window_s))
+    return scale, _scaling_note(scale, speed, window_s), windows
 
 
 def _bandwidth_note(fs_hz: float, scale: float, fault_type: str) -> list[str]:
