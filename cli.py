@@ -202,9 +202,9 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
         raise InputError("--plot takes one recording at a time")
     if args.plot:
         check_new_file(args.plot, args.force)
+    given = bearing_from_args(args) if args.bearing or args.geometry else None
     # a model file the user named is checked first; the shipped one (about 2 s to load) only
     # once a recording passes the cheap checks
-    given = bearing_from_args(args) if args.bearing or args.geometry else None
     model = _model_from_args(args) if args.model else None
     several = len(args.files) > 1 or every_column
     planned: list[DiagnosisTask | InputError] = []     # in the order given: tasks, refusals

@@ -243,11 +243,12 @@ def evaluate_manifest(manifest: Path, diagnose: DiagnoseFn, resample_hz: float |
 
 def _evaluate_row(diagnose: DiagnoseFn, row: pd.Series, index: int, resample_hz: float | None) -> dict:
     """The evaluation row of manifest row ``index``: its label and what ``diagnose`` made of it."""
+    geometry = geometry_of(row)
     entry = {"file": row["file"], "truth": row["fault"], "size_mm": float(row["size_mm"]),
-             "bearing": geometry_of(row).name}
+             "bearing": geometry.name}
     try:
         result = diagnose(row["path"], fs_hz=_known(row["fs_hz"]),
-                          rpm=_known(row["rpm"]) or "auto", geometry=geometry_of(row),
+                          rpm=_known(row["rpm"]) or "auto", geometry=geometry,
                           column=_column_of(row), resample_hz=resample_hz,
                           baseline_path=row["baseline_path"],
                           baseline_fs_hz=_known(row.get("baseline_fs_hz")),
@@ -318,7 +319,7 @@ def summarise(records: pd.DataFrame) -> Evaluation:
     return Evaluation(
         records=records, confusion=confusion, per_class=shares("truth"), per_bearing=shares("bearing"),
         overall_accuracy=float(right.mean()), uncertain_share=float(uncertain.mean()),
-        confident_wrong=int((~right & ~uncertain & ~refused).sum()), refused=int(refused.sum()),
+        confident_wrong=int(outcomes["wrong"].sum()), refused=int(refused.sum()),
         size_mae_mm=size_mae,
         size_order_concordance=_size_concordance(sized),
     )

@@ -79,7 +79,7 @@ def resolve_speed(signal: np.ndarray, fs_hz: float, rpm: float | str | None,
 def _speed_hint(signal: np.ndarray, fs_hz: float, given_hz: float) -> str | None:
     """A note if the shaft harmonics clearly sit more than :data:`SPEED_HINT_OFFSET` from the
     given speed (Hz), within the range the refinement searches; the given speed is still used."""
-    if SHAFT_HARMONICS * given_hz * (1 + SPEED_TOLERANCE) >= fs_hz / 2:
+    if not _comb_fits(fs_hz, given_hz):
         return None
     found, lines_db = read_shaft_speed(signal, fs_hz, given_hz)
     offset = found / given_hz - 1.0
@@ -97,8 +97,7 @@ def speed_drift_warning(signal: np.ndarray, fs_hz: float, shaft_hz: float) -> st
     shows its shaft harmonics clearly."""
     head = signal[:round(SHAFT_LINES_MAX_S * fs_hz)]
     resolving_s = 2.0 / (SPEED_DRIFT * SHAFT_HARMONICS * shaft_hz)     # half the drift per bin
-    if (len(head) / DRIFT_PARTS / fs_hz < resolving_s
-            or SHAFT_HARMONICS * shaft_hz * (1 + SPEED_TOLERANCE) >= fs_hz / 2):
+    if len(head) / DRIFT_PARTS / fs_hz < resolving_s or not _comb_fits(fs_hz, shaft_hz):
         return None
     speeds = []
     for part in np.array_split(head, DRIFT_PARTS):
@@ -111,3 +110,8 @@ def speed_drift_warning(signal: np.ndarray, fs_hz: float, shaft_hz: float) -> st
             f"{min(speeds) * 60:.0f} and {max(speeds) * 60:.0f} rpm in its parts, and the fault "
             "lines smear as much; give --tacho or --speed-column, or diagnose a part at steady "
             "speed")
+
+
+def _comb_fits(fs_hz: float, shaft_hz: float) -> bool:
+    """Whether the shaft comb searched near ``shaft_hz`` (Hz) lies below Nyquist at ``fs_hz``."""
+    return SHAFT_HARMONICS * shaft_hz * (1 + SPEED_TOLERANCE) < fs_hz / 2
