@@ -44,7 +44,13 @@ from .preprocess import ANALYSIS_FS_HZ, rational_ratio
 from .readers import read_recording
 from .signal_checks import WHITE_FLATNESS, check_signal, spectral_flatness
 from .speed_scaling import check_recording_holds, in_real_time, resonance_scale, time_scale
-from .speed_source import Speed, SpeedUnreadable, resolve_speed, speed_drift_warning
+from .speed_source import (
+    Speed,
+    SpeedUnreadable,
+    follow_speed_changes,
+    resolve_speed,
+    speed_drift_warning,
+)
 from .verdict import UNCERTAIN, Diagnosis, LineEvidence
 from .verdict_checks import FAMILY_OF_FAULT, weigh_baseline, weigh_evidence, weigh_impulsiveness
 
@@ -88,12 +94,18 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
                     model: BearingDiagnosisModel, *, rpm: float | str | None,
                     source: str = "signal", baseline: np.ndarray | None = None,
                     baseline_fs_hz: float | None = None,
-                    notes: list[str] | None = None, speed_source: str = "given") -> Diagnosis:
+                    notes: list[str] | None = None, speed_source: str = "given",
+                    follow_speed: bool = True) -> Diagnosis:
     """Diagnose one recording (1-D signal at ``fs_hz`` Hz, any unit) of ``geometry``
-    (``speed_source``: where a numeric ``rpm`` came from, for the report)."""
+    (``speed_source``: where a numeric ``rpm`` came from, for the report; ``follow_speed``:
+    order-track it on a shaft line when its speed wanders, see
+    :func:`~ballpass.diagnose.speed_source.follow_speed_changes`)."""
     window_s = float(model.metadata_["record_duration_s"])
     warnings = check_signal(signal, fs_hz, min_duration_s=min(window_s, 0.5))
     speed = resolve_speed(signal, fs_hz, rpm, speed_source)
+    tracking_note = None
+    if follow_speed:
+        signal, speed, tracking_note = follow_speed_changes(signal, fs_hz, speed)
     drift = speed_drift_warning(signal, fs_hz, speed.shaft_hz)
     warnings += [drift] if drift else []
     scale, scale_note, windows = _analysis_scale(signal, fs_hz, speed, geometry, window_s,
@@ -168,7 +180,8 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         shaft_source=speed.source, fs_hz=float(fs_hz), analysis_fs_hz=float(ev.analysis_fs_hz),
         duration_s=len(signal) / fs_hz, n_windows=len(windows), window_agreement=agreement,
         bearing=geometry.name, evidence=lines, reasons=reasons, warnings=warnings,
-        notes=[*(notes or []), *([speed.hint] if speed.hint else []), *scale_note,
+        notes=[*(notes or []), *([speed.hint] if speed.hint else []),
+               *([tracking_note] if tracking_note else []), *scale_note,
                *_bandwidth_note(fs_hz, scale, fault_type)],
         baseline=baseline_info, envelope=ev, size_skill=skill, time_scale=scale,
     )

@@ -2,9 +2,11 @@
 
 A speed given (``--rpm``, a stored speed) is used as given; the shaft-harmonic comb of the first
 :data:`SHAFT_LINES_MAX_S` of the recording is read to note when it clearly sits elsewhere
-(:func:`resolve_speed`) and to warn when it moves during the recording
-(:func:`speed_drift_warning`). ``--rpm auto`` estimates the speed from that comb and doubts it
-when too few harmonics stand out (:mod:`~ballpass.diagnose.shaft_speed`).
+(:func:`resolve_speed`), to order-track the recording on one of its shaft lines when they show
+the speed wandering (:func:`follow_speed_changes`), and to warn when it moves during a
+recording that could not be tracked (:func:`speed_drift_warning`). ``--rpm auto`` estimates the
+speed from that comb and doubts it when too few harmonics stand out
+(:mod:`~ballpass.diagnose.shaft_speed`).
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from .shaft_speed import (
     SPEED_TOLERANCE,
     read_shaft_speed,
 )
+from .shaft_tracking import track_shaft_harmonic
 
 SHAFT_LINES_MAX_S = 30.0
 """Length of recording (s) whose shaft lines are read."""
@@ -88,6 +91,24 @@ def _speed_hint(signal: np.ndarray, fs_hz: float, given_hz: float) -> str | None
     return (f"the shaft harmonics sit at {found * 60:.0f} rpm, {offset:+.1%} from the "
             f"{given_hz * 60:.0f} rpm given; if the machine ran at that speed, give --rpm "
             f"{found * 60:.0f}")
+
+
+def follow_speed_changes(signal: np.ndarray, fs_hz: float,
+                         speed: Speed) -> tuple[np.ndarray, Speed, str | None]:
+    """``signal`` (at ``fs_hz``, Hz) order-tracked on its own shaft line when its shaft comb
+    shows the speed wandering (:mod:`~ballpass.diagnose.shaft_tracking`), with the steady
+    speed it then represents and a note saying so; else all as they are (also for a doubtful
+    speed, whose comb is not the shaft's)."""
+    tracking = None if speed.doubt else track_shaft_harmonic(signal, fs_hz, speed.shaft_hz)
+    if tracking is None:
+        return signal, speed, None
+    tracked, order = tracking.tracked, tracking.order
+    low, high = (hz * 60.0 for hz in tracked.speed_range_hz)
+    source = (f"mean of its {order}x shaft line, {low:.0f}-{high:.0f} rpm over the record, "
+              f"order-tracked to it; {speed.source}: {speed.shaft_hz * 60:.0f} rpm")
+    note = (f"no tacho given: the shaft angle was read from the phase of the {order}x shaft line; "
+            f"order-tracked on it, the other shaft harmonics stand {tracking.comb_gain_db:.0f} dB higher")
+    return tracked.signal, Speed(tracked.shaft_hz, source), note
 
 
 def speed_drift_warning(signal: np.ndarray, fs_hz: float, shaft_hz: float) -> str | None:

@@ -284,10 +284,12 @@ def test_a_given_speed_off_the_shaft_lines_gets_a_note(small_model):
     assert nameplate.shaft_hz == pytest.approx(1750.0 / 60)     # a note, not a correction
 
 
-@pytest.mark.parametrize("fluctuation, warned", [(0.0, False), (0.004, False), (0.03, True)])
-def test_a_speed_that_changes_during_the_recording_is_warned_of(fluctuation, warned, small_model):
+@pytest.mark.parametrize("fluctuation, changed", [(0.0, False), (0.004, False), (0.03, True)])
+def test_a_speed_that_changes_during_the_recording_is_order_tracked(fluctuation, changed, small_model):
     """A slow swing of the shaft speed (period 20 s) over 10 s: its thirds run up to 1.4 % apart
-    at 3 % amplitude (warned), 0.2 % at 0.4 % (not)."""
+    at 3 % amplitude, 0.2 % at 0.4 %. The changing one is order-tracked on a shaft line (so not
+    warned of), though the drift warning, which a diagnosis gives when no shaft line can be
+    tracked on, sees it."""
     geometry = bearing_by_name("6205")
     spec = RecordSpec(fault="outer", geometry=geometry, shaft_hz=29.95, load_n=500.0,
                       defect_length_m=1e-3, resonances=(Resonance(3000.0, 0.05),), snr_db=20.0,
@@ -295,8 +297,10 @@ def test_a_speed_that_changes_during_the_recording_is_warned_of(fluctuation, war
                       speed_fluctuation_hz=0.05, seed=8)
     signal = synthesize([spec], 12000.0, 10.0)[0]
     result = diagnose_signal(signal, 12000.0, geometry, small_model[0], rpm=1797.0)
-    drift = [w for w in result.warnings if "shaft speed changes" in w]
-    assert bool(drift) == warned, result.warnings
+    assert not any("shaft speed changes" in w for w in result.warnings), result.warnings
+    assert ("order-tracked" in result.shaft_source) == changed, result.shaft_source
+    assert any("shaft angle was read" in n for n in result.notes) == changed, result.notes
+    assert (speed_drift_warning(signal, 12000.0, 29.95) is not None) == changed
     assert speed_drift_warning(signal[:24000], 12000.0, 29.95) is None    # 2 s: parts too short
 
 

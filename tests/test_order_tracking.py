@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -113,6 +114,27 @@ def test_a_run_up_is_diagnosed_with_its_tacho_and_not_without(ramp_csv, small_mo
     assert smeared["verdict"] != "outer"
     outer = {e["family"]: e["prominence_db"] for e in tracked["evidence"]}["outer"]
     assert outer > {e["family"]: e["prominence_db"] for e in smeared["evidence"]}["outer"] + 20
+
+
+@pytest.mark.xdist_group("model")
+def test_a_run_up_showing_its_shaft_lines_is_order_tracked_without_a_tacho(ramp_csv, tmp_path,
+                                                                          small_model_file, capsys):
+    """The same run-up with a shaft comb (1x..5x) in the vibration: its 1x line gives the angle."""
+    table = np.loadtxt(ramp_csv, delimiter=",", skiprows=1)
+    revs = ramp_revolutions(6.0, 20.0, 30.0)[: len(table)]
+    comb = sum(level * np.sin(2 * np.pi * k * revs + k)
+               for k, level in enumerate((0.5, 0.3, 0.2, 0.2, 0.1), start=1))
+    path = tmp_path / "runup_shaft.csv"
+    np.savetxt(path, np.column_stack([table[:, 0], table[:, 1] + comb * table[:, 1].std()]),
+               delimiter=",", header="time,accel", comments="")
+    assert diagnose_main([str(path), "--bearing", "6205", "--column", "accel", "--rpm", "1500",
+                          "--model", str(small_model_file), "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["verdict"] == "outer"
+    span = re.search(r"(\d+)-(\d+) rpm over the record", result["shaft_source"])
+    low, high = (float(v) for v in span.groups())
+    assert low == pytest.approx(1200, rel=0.03) and high == pytest.approx(1800, rel=0.03)   # ends least sure
+    assert any("shaft angle was read from the phase of the 1x shaft line" in n for n in result["notes"])
 
 
 def test_tacho_and_rpm_together_are_a_usage_error(ramp_csv, capsys):
