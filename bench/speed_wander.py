@@ -77,8 +77,8 @@ def main() -> None:
     results = pd.DataFrame(rows)
     table = pd.concat({"with tracking": shares(results, "tracked"),
                        "without": shares(results, "untracked")}, axis=1)
-    table["order-tracked %"] = results.groupby("amplitude")["order_tracked"].mean().mul(100).round(1)
-    table["n"] = results.groupby("amplitude").size()
+    table["", "order-tracked %"] = results.groupby("amplitude")["order_tracked"].mean().mul(100).round(1)
+    table["", "n"] = results.groupby("amplitude").size()
     print(f"{len(results)} records, {DURATION_S:g} s at {FS_HZ:g} Hz and {RPM:g} rpm, "
           f"speed swinging at {args.swing_hz:g} Hz:\n")
     print(table.to_string())
