@@ -18,11 +18,13 @@ al. (2005), :func:`track_shaft_harmonic`
    pulses a turn).
 
 Only the recording itself says whether that worked: the *other* shaft harmonics, which the
-tracking did not use, must stand :data:`TRACKING_GAIN_DB` higher on average than before, and
-the tracked comb must be clear (:data:`~ballpass.diagnose.shaft_speed.MIN_SHAFT_LINES` of its
-harmonics at :data:`~ballpass.diagnose.shaft_speed.SHAFT_LINE_DB`). A steady machine gains
-nothing and keeps its recording as it is; so does one whose shaft lines are too weak to give
-the angle, or one whose harmonic band holds another line.
+tracking did not use, must stand :data:`TRACKING_GAIN_DB` higher on average than the best
+untracked comb near the speed given or near the tracked mean, the tracked comb must be clear
+(:data:`~ballpass.diagnose.shaft_speed.MIN_SHAFT_LINES` of its harmonics at
+:data:`~ballpass.diagnose.shaft_speed.SHAFT_LINE_DB`), and its mean within
+:data:`MEAN_SPEED_RANGE` of the speed given. A steady machine gains nothing and keeps its
+recording as it is; so does one whose shaft lines are too weak to give the angle, or one whose
+harmonic band is held by a steady line of another series (a mains harmonic).
 
 Reference: P. Bonnardot, M. El Badaoui, R.B. Randall, J. Daniere, F. Guillet, "Use of the
 acceleration signal of a gearbox in order to perform angular resampling (with limited speed
@@ -63,6 +65,10 @@ PAD_RESPONSES = 4
 """Zeros appended before the band is cut, in lengths of its impulse response (``1 / half
 band``): the FFT's band filter is circular, and without them the recording's end would bend
 the phase at its start."""
+MEAN_SPEED_RANGE = 2 * SPEED_TOLERANCE
+"""Largest relative distance of the tracked mean speed from the speed given: the +-5 % a given
+speed may be off, and as much again for one read off a wandering comb, whose spectrum peaks
+near the extremes of the wander."""
 MIN_TURNS = 20
 """Fewest shaft turns a recording must hold to be tracked."""
 MAX_COMB_S = 30.0
@@ -122,21 +128,22 @@ def track_shaft_harmonic(signal: NDArray[np.float64], fs_hz: float,
 def _comb_gain(head: NDArray[np.float64], fs_hz: float, marks: NDArray[np.float64], order: int,
                shaft_hz: float, before_db: NDArray[np.float64]) -> float | None:
     """How much higher (dB, mean) the shaft harmonics other than ``order`` stand in ``head`` (at
-    ``fs_hz``) order-tracked on the cycles ``marks`` (s) of that harmonic than untracked, read
-    untracked both at the speed found (``before_db``) and at the tracked mean speed; None if the
-    tracked comb is not clear or its speed is not within the refinement's range of ``shaft_hz``
-    (Hz): the band then followed another series' line, such as a mains harmonic."""
+    ``fs_hz``) order-tracked on the cycles ``marks`` (s) of that harmonic than untracked, the
+    untracked comb read both as found near ``shaft_hz`` (``before_db``) and as found near the
+    tracked mean speed; None if the tracked comb is not clear or its mean is beyond
+    :data:`MEAN_SPEED_RANGE` of ``shaft_hz`` (Hz): the band then followed another series' line,
+    such as a mains harmonic."""
     try:
         trial = angular_resample(head, fs_hz, marks[marks < head.size / fs_hz], order)
     except InputError:      # too few cycles in a short record
         return None
     after_db = shaft_line_prominence_db(trial.signal, fs_hz, trial.shaft_hz)
     if (np.sum(after_db >= SHAFT_LINE_DB) < MIN_SHAFT_LINES
-            or abs(trial.shaft_hz / shaft_hz - 1.0) > SPEED_TOLERANCE):
+            or abs(trial.shaft_hz / shaft_hz - 1.0) > MEAN_SPEED_RANGE):
         return None
     others = np.arange(SHAFT_HARMONICS) != order - 1
-    at_mean_db = shaft_line_prominence_db(head, fs_hz, trial.shaft_hz)
-    untracked = max(np.mean(before_db[others]), np.mean(at_mean_db[others]))
+    near_mean_db = read_shaft_speed(head, fs_hz, trial.shaft_hz)[1]
+    untracked = max(np.mean(before_db[others]), np.mean(near_mean_db[others]))
     return float(np.mean(after_db[others]) - untracked)
 
 

@@ -97,9 +97,10 @@ def follow_speed_changes(signal: np.ndarray, fs_hz: float,
                          speed: Speed) -> tuple[np.ndarray, Speed, str | None]:
     """``signal`` (at ``fs_hz``, Hz) order-tracked on its own shaft line when its shaft comb
     shows the speed wandering (:mod:`~ballpass.diagnose.shaft_tracking`), with the steady
-    speed it then represents and a note saying so; else all as they are (also for a doubtful
-    speed, whose comb is not the shaft's)."""
-    tracking = None if speed.doubt else track_shaft_harmonic(signal, fs_hz, speed.shaft_hz)
+    speed it then represents and a note saying so; else all as they are. A speed read from the
+    signal and doubted for too few clear shaft lines is no longer doubted once tracked: the
+    tracked comb is clear."""
+    tracking = track_shaft_harmonic(signal, fs_hz, speed.shaft_hz)
     if tracking is None:
         return signal, speed, None
     tracked, order = tracking.tracked, tracking.order

@@ -301,6 +301,10 @@ def test_a_speed_that_changes_during_the_recording_is_order_tracked(fluctuation,
     assert ("order-tracked" in result.shaft_source) == changed, result.shaft_source
     assert any("shaft angle was read" in n for n in result.notes) == changed, result.notes
     assert (speed_drift_warning(signal, 12000.0, 29.95) is not None) == changed
+    if changed:     # the speed read off the smeared comb is tracked as well, to the same mean
+        auto = diagnose_signal(signal, 12000.0, geometry, small_model[0], rpm="auto")
+        assert "order-tracked" in auto.shaft_source and "estimated from the signal" in auto.shaft_source
+        assert auto.shaft_hz == pytest.approx(result.shaft_hz, rel=1e-3)
     assert speed_drift_warning(signal[:24000], 12000.0, 29.95) is None    # 2 s: parts too short
 
 

@@ -7,6 +7,7 @@ import pytest
 from scipy.signal import periodogram
 
 from ballpass.diagnose.shaft_tracking import track_shaft_harmonic
+from ballpass.diagnose.speed_source import Speed, follow_speed_changes
 
 FS = 3000.0
 SHAFT_HZ = 25.0
@@ -73,7 +74,7 @@ def test_a_shaft_comb_beyond_the_rate_or_a_record_of_few_turns_is_not_tracked():
     assert track_shaft_harmonic(x[: round(2 * FS)], FS, 0.3) is None     # 18 rpm: under a turn
 
 
-@pytest.mark.parametrize("given_hz", [45.0, 48.5])
+@pytest.mark.parametrize("given_hz", [44.0, 46.5, 48.5])
 def test_a_steady_mains_comb_beside_the_shaft_speed_is_not_tracked(given_hz):
     """Mains harmonics (50 Hz and multiples) within the band searched near a weakly showing shaft:
     following them sharpens nothing that was not sharp already."""
@@ -82,3 +83,14 @@ def test_a_steady_mains_comb_beside_the_shaft_speed_is_not_tracked(given_hz):
     x += sum(0.5 * np.sin(2 * np.pi * 50.0 * k * t + k) for k in range(1, 6))
     x += 0.05 * np.sin(2 * np.pi * given_hz * t)
     assert track_shaft_harmonic(x, FS, given_hz) is None
+
+
+def test_a_doubted_speed_is_trusted_once_tracked_and_kept_doubted_otherwise():
+    doubted = Speed(SHAFT_HZ * 0.97, "estimated from the signal", doubt="too few shaft lines")
+    x, speed = wandering(0.04)
+    signal, tracked, note = follow_speed_changes(x, FS, doubted)
+    assert tracked.doubt is None and "order-tracked" in tracked.source and "1x shaft line" in note
+    assert tracked.shaft_hz == pytest.approx(speed.mean(), rel=0.001) and signal.size < x.size
+    steady, _ = wandering(0.0)
+    signal, kept, note = follow_speed_changes(steady, FS, doubted)
+    assert signal is steady and kept == doubted and note is None
