@@ -106,7 +106,7 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     tracking_note = None
     if follow_speed:
         signal, speed, tracking_note = follow_speed_changes(signal, fs_hz, speed)
-    drift = speed_drift_warning(signal, fs_hz, speed.shaft_hz)
+    drift = None if tracking_note else speed_drift_warning(signal, fs_hz, speed.shaft_hz)
     warnings += [drift] if drift else []
     scale, scale_note, windows = _analysis_scale(signal, fs_hz, speed, geometry, window_s,
                                                  model.healthy_peak_sk_)
@@ -247,7 +247,9 @@ def diagnose_file(path: Path, model: BearingDiagnosisModel, *, geometry: Bearing
     With ``tacho`` (the column of a pulse train, ``pulses_per_rev`` pulses per revolution) or
     ``speed_column`` (an analog speed channel, rpm) the speed comes from that channel, ``rpm``
     is not used, and the recording (and the baseline, from its own channel, to the recording's
-    speed) is order-tracked first (:mod:`~ballpass.diagnose.order_tracking`).
+    speed) is order-tracked first (:mod:`~ballpass.diagnose.order_tracking`), and not again on
+    a shaft line. Without either, a recording whose shaft lines show its speed wandering is
+    order-tracked on one of them (:func:`diagnose_signal`'s ``follow_speed``).
     """
     rec = _read_rated(path, fs_hz, column, rate_option)
     signal, fs, source = rec.signal, rec.fs_hz, "given"
@@ -274,7 +276,7 @@ def diagnose_file(path: Path, model: BearingDiagnosisModel, *, geometry: Bearing
     try:
         return diagnose_signal(signal, fs, geometry, model, rpm=rpm, source=str(path),
                                baseline=baseline, baseline_fs_hz=baseline_fs, notes=notes,
-                               speed_source=source)
+                               speed_source=source, follow_speed=channel.column is None)
     except InputError as exc:   # name the file: the signal checks do not know it
         raise type(exc)(f"{path}: {exc}") from None
 
