@@ -47,6 +47,7 @@ from .speed_scaling import check_recording_holds, in_real_time, resonance_scale,
 from .speed_source import (
     Speed,
     SpeedUnreadable,
+    follow_baseline_speed,
     follow_speed_changes,
     resolve_speed,
     speed_drift_warning,
@@ -158,6 +159,9 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         base_fs = baseline_fs_hz or fs_hz
         try:
             check_signal(baseline, base_fs, min_duration_s=min(window_s, 0.5))
+            if follow_speed:
+                baseline, base_note = follow_baseline_speed(baseline, base_fs, speed.shaft_hz)
+                notes = [*(notes or []), *([base_note] if base_note else [])]
             _, base_lines = _evidence(baseline, base_fs * scale, shaft_read, geometry, scale)
             base_features = extract_features(windows_of(baseline, base_fs * scale, window_s),
                                              base_fs * scale, shaft_read, geometry)

@@ -82,7 +82,7 @@ class HarmonicTracking:
     Attributes
     ----------
     tracked : TrackedSignal
-        The recording at equal shaft-angle steps, at its mean speed.
+        The recording at equal shaft-angle steps, at its mean speed or the one asked for.
     order : int
         The shaft harmonic whose phase gave the angle.
     comb_gain_db : float
@@ -94,10 +94,11 @@ class HarmonicTracking:
     comb_gain_db: float
 
 
-def track_shaft_harmonic(signal: NDArray[np.float64], fs_hz: float,
-                         shaft_hz: float) -> HarmonicTracking | None:
+def track_shaft_harmonic(signal: NDArray[np.float64], fs_hz: float, shaft_hz: float,
+                         target_hz: float | None = None) -> HarmonicTracking | None:
     """``signal`` (at ``fs_hz``, Hz) order-tracked on the shaft harmonic near the speed
-    ``shaft_hz`` (Hz) that sharpens the others most, or None if none sharpens them by
+    ``shaft_hz`` (Hz) that sharpens the others most, to a steady ``target_hz`` (Hz; default:
+    its mean speed), or None if none sharpens them by
     :data:`TRACKING_GAIN_DB` into a clear comb (a steady speed, or too weak a comb), or the
     comb does not fit below Nyquist, or the recording holds under :data:`MIN_TURNS` turns."""
     if ((SHAFT_HARMONICS + BAND_HALF_WIDTH) * shaft_hz * (1 + SPEED_TOLERANCE) >= fs_hz / 2
@@ -122,7 +123,7 @@ def track_shaft_harmonic(signal: NDArray[np.float64], fs_hz: float,
     if best is None:
         return None
     order, marks, gain = best
-    return HarmonicTracking(angular_resample(signal, fs_hz, marks, order), order, gain)
+    return HarmonicTracking(angular_resample(signal, fs_hz, marks, order, target_hz), order, gain)
 
 
 def _comb_gain(head: NDArray[np.float64], fs_hz: float, marks: NDArray[np.float64], order: int,

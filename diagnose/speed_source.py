@@ -112,6 +112,20 @@ def follow_speed_changes(signal: np.ndarray, fs_hz: float,
     return tracked.signal, Speed(tracked.shaft_hz, source), note
 
 
+def follow_baseline_speed(baseline: np.ndarray, fs_hz: float,
+                          shaft_hz: float) -> tuple[np.ndarray, str | None]:
+    """The baseline (at ``fs_hz``, Hz) order-tracked on its own shaft line to the recording's
+    speed ``shaft_hz`` (Hz) when its shaft lines show its speed wandering, with a note; else as
+    it is, and None."""
+    tracking = track_shaft_harmonic(baseline, fs_hz, shaft_hz, target_hz=shaft_hz)
+    if tracking is None:
+        return baseline, None
+    low, high = (hz * 60.0 for hz in tracking.tracked.speed_range_hz)
+    return tracking.tracked.signal, (f"the baseline's speed ran {low:.0f}-{high:.0f} rpm: it was "
+                                     f"order-tracked on its {tracking.order}x shaft line to the "
+                                     f"recording's {shaft_hz * 60:.0f} rpm")
+
+
 def speed_drift_warning(signal: np.ndarray, fs_hz: float, shaft_hz: float) -> str | None:
     """A warning if the shaft harmonics of the first, middle and last part of ``signal`` (its
     first :data:`SHAFT_LINES_MAX_S`) sit more than :data:`SPEED_DRIFT` apart near ``shaft_hz``

@@ -116,25 +116,43 @@ def test_a_run_up_is_diagnosed_with_its_tacho_and_not_without(ramp_csv, small_mo
     assert outer > {e["family"]: e["prominence_db"] for e in smeared["evidence"]}["outer"] + 20
 
 
-@pytest.mark.xdist_group("model")
-def test_a_run_up_showing_its_shaft_lines_is_order_tracked_without_a_tacho(ramp_csv, tmp_path,
-                                                                          small_model_file, capsys):
-    """The same run-up with a shaft comb (1x..5x) in the vibration: its 1x line gives the angle."""
+@pytest.fixture(scope="module")
+def runup_shaft_csv(ramp_csv, tmp_path_factory):
+    """The same run-up with a shaft comb (1x..5x) in the vibration, and no tacho column."""
     table = np.loadtxt(ramp_csv, delimiter=",", skiprows=1)
     revs = ramp_revolutions(6.0, 20.0, 30.0)[: len(table)]
     comb = sum(level * np.sin(2 * np.pi * k * revs + k)
                for k, level in enumerate((0.5, 0.3, 0.2, 0.2, 0.1), start=1))
-    path = tmp_path / "runup_shaft.csv"
+    path = tmp_path_factory.mktemp("ramp") / "runup_shaft.csv"
     np.savetxt(path, np.column_stack([table[:, 0], table[:, 1] + comb * table[:, 1].std()]),
                delimiter=",", header="time,accel", comments="")
-    assert diagnose_main([str(path), "--bearing", "6205", "--column", "accel", "--rpm", "1500",
-                          "--model", str(small_model_file), "--json"]) == 0
+    return path
+
+
+@pytest.mark.xdist_group("model")
+def test_a_run_up_showing_its_shaft_lines_is_order_tracked_without_a_tacho(runup_shaft_csv,
+                                                                          small_model_file, capsys):
+    """Its 1x line gives the angle."""
+    assert diagnose_main([str(runup_shaft_csv), "--bearing", "6205", "--column", "accel", "--rpm",
+                          "1500", "--model", str(small_model_file), "--json"]) == 0
     result = json.loads(capsys.readouterr().out)
     assert result["verdict"] == "outer"
     span = re.search(r"(\d+)-(\d+) rpm over the record", result["shaft_source"])
     low, high = (float(v) for v in span.groups())
     assert low == pytest.approx(1200, rel=0.03) and high == pytest.approx(1800, rel=0.03)   # ends least sure
     assert any("shaft angle was read from the phase of the 1x shaft line" in n for n in result["notes"])
+
+
+@pytest.mark.xdist_group("model")
+def test_a_wandering_baseline_is_order_tracked_on_its_shaft_line_too(runup_shaft_csv,
+                                                                     small_model_file, capsys):
+    """The run-up against itself: both tracked to the same speed, nothing changed."""
+    assert diagnose_main([str(runup_shaft_csv), "--bearing", "6205", "--column", "accel", "--rpm",
+                          "1500", "--baseline", str(runup_shaft_csv), "--model", str(small_model_file),
+                          "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["verdict"] == "uncertain" and result["baseline"]["novelty"] == 0.0
+    assert any("the baseline's speed ran" in n for n in result["notes"])
 
 
 def test_tacho_and_rpm_together_are_a_usage_error(ramp_csv, capsys):
