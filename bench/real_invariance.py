@@ -4,8 +4,12 @@ Every recording of a manifest is diagnosed as given, then after each transform a
 from another rig or channel could have undergone: a sensor gain (x0.01, x100, which also
 covers unit changes), resampling to other acquisition rates (anti-aliased; rates below the
 file's own cannot add what was never recorded, so rates above 9 kHz only), a nameplate speed
-3 % off the true one, and, separately, the speed read from the signal (``--rpm auto``). The
-table shows, per transform, how many verdicts equal the untransformed ones and which changed.
+3 % off the true one, the speed read from the signal (``--rpm auto``), and a speed that swings
+(the record time-warped so that its machine runs ``1 + a sin(2 pi 0.2 t)`` times as fast;
+this moves the record's resonances by as much, which a real speed change would not), diagnosed
+as ``diagnose`` does (order-tracked on a shaft line where the lines allow) and without that
+tracking. The table shows, per transform, how many verdicts equal the untransformed ones and
+which changed.
 
     python bench/real_invariance.py
     python bench/real_invariance.py --manifest ../shared/data/real/manifest.csv
@@ -18,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from scipy.interpolate import CubicSpline
 from tqdm import tqdm
 
 from ballpass.diagnose.diagnosis import diagnose_signal, resample_to
@@ -31,18 +36,34 @@ DEFAULT_MANIFEST = Path(__file__).resolve().parents[2] / "shared" / "data" / "re
 GAINS = (0.01, 100.0)
 RATES_HZ = (10_000.0, 25_600.0, 51_200.0)
 RPM_ERROR = 0.03
+SWINGS = (0.01, 0.03)
+"""Relative amplitudes of the speed swing."""
+SWING_HZ = 0.2
+"""Its rate, Hz."""
 
 
 def transforms(signal: np.ndarray, fs_hz: float, rpm: float):
-    """(name, signal, fs_hz, rpm) for every transform of one recording."""
-    yield "as given", signal, fs_hz, rpm
+    """(name, signal, fs_hz, rpm, follow_speed) for every transform of one recording."""
+    yield "as given", signal, fs_hz, rpm, True
     for gain in GAINS:
-        yield f"gain x{gain:g}", signal * gain, fs_hz, rpm
+        yield f"gain x{gain:g}", signal * gain, fs_hz, rpm, True
     for rate in RATES_HZ:
-        yield f"resampled to {rate / 1000:g} kHz", resample_to(signal, fs_hz, rate), rate, rpm
-    yield f"rpm +{RPM_ERROR:.0%}", signal, fs_hz, rpm * (1 + RPM_ERROR)
-    yield f"rpm -{RPM_ERROR:.0%}", signal, fs_hz, rpm * (1 - RPM_ERROR)
-    yield "rpm auto", signal, fs_hz, "auto"
+        yield f"resampled to {rate / 1000:g} kHz", resample_to(signal, fs_hz, rate), rate, rpm, True
+    yield f"rpm +{RPM_ERROR:.0%}", signal, fs_hz, rpm * (1 + RPM_ERROR), True
+    yield f"rpm -{RPM_ERROR:.0%}", signal, fs_hz, rpm * (1 - RPM_ERROR), True
+    yield "rpm auto", signal, fs_hz, "auto", True
+    for swing in SWINGS:
+        swung = swinging(signal, fs_hz, swing)
+        yield f"speed swing +-{swing:.0%}", swung, fs_hz, rpm, True
+        yield f"speed swing +-{swing:.0%}, untracked", swung, fs_hz, rpm, False
+
+
+def swinging(signal: np.ndarray, fs_hz: float, amplitude: float) -> np.ndarray:
+    """``signal`` replayed at ``1 + amplitude sin(2 pi SWING_HZ t)`` times its speed (cut where
+    the replay runs out of record)."""
+    t = np.arange(signal.size) / fs_hz
+    replayed = t - amplitude / (2 * np.pi * SWING_HZ) * (np.cos(2 * np.pi * SWING_HZ * t) - 1.0)
+    return CubicSpline(t, signal)(replayed[replayed <= t[-1]])
 
 
 def verdicts(manifest: Path) -> pd.DataFrame:
@@ -53,9 +74,10 @@ def verdicts(manifest: Path) -> pd.DataFrame:
     for _, row in tqdm(list(table.iterrows()), desc="recordings"):
         rec = read_recording(row["path"], fs_hz=float(row["fs_hz"]))
         out = {"file": row["file"], "truth": row["fault"]}
-        for name, signal, fs, rpm in transforms(rec.signal, rec.fs_hz, float(row["rpm"])):
+        for name, signal, fs, rpm, follow in transforms(rec.signal, rec.fs_hz, float(row["rpm"])):
             try:
-                out[name] = diagnose_signal(signal, fs, geometry_of(row), model, rpm=rpm).verdict
+                out[name] = diagnose_signal(signal, fs, geometry_of(row), model, rpm=rpm,
+                                            follow_speed=follow).verdict
             except SpeedUnreadable:
                 out[name] = f"{UNCERTAIN} (speed)"
         rows.append(out)
