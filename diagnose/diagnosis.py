@@ -188,6 +188,8 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
                *([tracking_note] if tracking_note else []), *scale_note,
                *_bandwidth_note(fs_hz, scale, fault_type)],
         baseline=baseline_info, envelope=ev, size_skill=skill, time_scale=scale,
+        speed_range_rpm=None if speed.range_hz is None else (speed.range_hz[0] * 60.0,
+                                                             speed.range_hz[1] * 60.0),
     )
 
 
@@ -278,11 +280,14 @@ def diagnose_file(path: Path, model: BearingDiagnosisModel, *, geometry: Bearing
             baseline = _order_tracked(base, baseline_path, baseline_fs_hz or fs_hz, channel,
                                       shaft_hz=rpm / 60.0)[0].signal
     try:
-        return diagnose_signal(signal, fs, geometry, model, rpm=rpm, source=str(path),
-                               baseline=baseline, baseline_fs_hz=baseline_fs, notes=notes,
-                               speed_source=source, follow_speed=channel.column is None)
+        result = diagnose_signal(signal, fs, geometry, model, rpm=rpm, source=str(path),
+                                 baseline=baseline, baseline_fs_hz=baseline_fs, notes=notes,
+                                 speed_source=source, follow_speed=channel.column is None)
     except InputError as exc:   # name the file: the signal checks do not know it
         raise type(exc)(f"{path}: {exc}") from None
+    if channel.column is None:
+        return result
+    return dataclasses.replace(result, speed_range_rpm=(low, high))
 
 
 def _read_rated(path: Path, fs_hz: float | None, column: str | int | None, option: str):

@@ -45,13 +45,15 @@ class SpeedUnreadable(InputError):
 
 @dataclass(frozen=True)
 class Speed:
-    """The shaft frequency used (Hz), where it came from, why it is doubtful (if it is), and a
-    note when the signal's shaft lines sit at another speed than the one given."""
+    """The shaft frequency used (Hz), where it came from, why it is doubtful (if it is), a
+    note when the signal's shaft lines sit at another speed than the one given, and the lowest
+    and highest speed (Hz) over the record of one order-tracked to it."""
 
     shaft_hz: float
     source: str
     doubt: str | None = None
     hint: str | None = None
+    range_hz: tuple[float, float] | None = None
 
 
 def resolve_speed(signal: np.ndarray, fs_hz: float, rpm: float | str | None,
@@ -109,7 +111,7 @@ def follow_speed_changes(signal: np.ndarray, fs_hz: float,
               f"order-tracked to it; {speed.source}: {speed.shaft_hz * 60:.0f} rpm")
     note = (f"no tacho given: the shaft angle was read from the phase of the {order}x shaft line; "
             f"order-tracked on it, the other shaft harmonics stand {tracking.comb_gain_db:.0f} dB higher")
-    return tracked.signal, Speed(tracked.shaft_hz, source), note
+    return tracked.signal, Speed(tracked.shaft_hz, source, range_hz=tracked.speed_range_hz), note
 
 
 def follow_baseline_speed(baseline: np.ndarray, fs_hz: float,

@@ -64,6 +64,9 @@ class Diagnosis:
     baseline: dict | None = None
     size_skill: float | None = None
     """The size model's held-out skill for ``fault_type`` (see :data:`MIN_SIZE_SKILL`)."""
+    speed_range_rpm: tuple[float, float] | None = None
+    """Lowest and highest shaft speed over the record (rpm) of a recording order-tracked (on a
+    tacho, a speed channel or a shaft line); None for one analysed at a steady speed."""
     time_scale: float = 1.0
     """Factor the recording's time axis was scaled by for the analysis (1: as recorded; see
     :mod:`~ballpass.diagnose.speed_scaling`)."""

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import re
 
 import numpy as np
 import pytest
@@ -109,9 +108,10 @@ def test_a_run_up_is_diagnosed_with_its_tacho_and_not_without(ramp_csv, small_mo
     assert tracked["verdict"] == "outer"
     assert tracked["shaft_hz"] == pytest.approx(25.0, rel=0.02)
     assert "order-tracked" in tracked["shaft_source"]
+    assert tracked["speed_range_rpm"] == pytest.approx([1200, 1800], rel=0.01)
     assert diagnose_main([*common, "--rpm", "1500"]) == 0
     smeared = json.loads(capsys.readouterr().out)
-    assert smeared["verdict"] != "outer"
+    assert smeared["verdict"] != "outer" and smeared["speed_range_rpm"] is None
     outer = {e["family"]: e["prominence_db"] for e in tracked["evidence"]}["outer"]
     assert outer > {e["family"]: e["prominence_db"] for e in smeared["evidence"]}["outer"] + 20
 
@@ -137,9 +137,9 @@ def test_a_run_up_showing_its_shaft_lines_is_order_tracked_without_a_tacho(runup
                           "1500", "--model", str(small_model_file), "--json"]) == 0
     result = json.loads(capsys.readouterr().out)
     assert result["verdict"] == "outer"
-    span = re.search(r"(\d+)-(\d+) rpm over the record", result["shaft_source"])
-    low, high = (float(v) for v in span.groups())
+    low, high = result["speed_range_rpm"]
     assert low == pytest.approx(1200, rel=0.03) and high == pytest.approx(1800, rel=0.03)   # ends least sure
+    assert f"{low:.0f}-{high:.0f} rpm over the record" in result["shaft_source"]
     assert any("shaft angle was read from the phase of the 1x shaft line" in n for n in result["notes"])
 
 
