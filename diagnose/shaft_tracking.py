@@ -98,9 +98,9 @@ def track_shaft_harmonic(signal: NDArray[np.float64], fs_hz: float, shaft_hz: fl
                          target_hz: float | None = None) -> HarmonicTracking | None:
     """``signal`` (at ``fs_hz``, Hz) order-tracked on the shaft harmonic near the speed
     ``shaft_hz`` (Hz) that sharpens the others most, to a steady ``target_hz`` (Hz; default:
-    its mean speed), or None if none sharpens them by
-    :data:`TRACKING_GAIN_DB` into a clear comb (a steady speed, or too weak a comb), or the
-    comb does not fit below Nyquist, or the recording holds under :data:`MIN_TURNS` turns."""
+    its mean speed). None if none sharpens them by :data:`TRACKING_GAIN_DB` into a clear comb
+    (a steady speed, or too weak a comb), if the comb does not fit below Nyquist, or if the
+    recording holds under :data:`MIN_TURNS` turns."""
     if ((SHAFT_HARMONICS + BAND_HALF_WIDTH) * shaft_hz * (1 + SPEED_TOLERANCE) >= fs_hz / 2
             or len(signal) / fs_hz * shaft_hz < MIN_TURNS):
         return None
