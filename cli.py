@@ -309,7 +309,8 @@ def _add_diagnose(sub) -> None:
                    help="sampling rate, Hz (when the file has no time column or header rate)")
     speed = p.add_mutually_exclusive_group()
     speed.add_argument("--rpm", type=_rpm_value, default=None,
-                       help="shaft speed in rpm, or 'auto' to estimate it from the signal")
+                       help="shaft speed in rpm, or 'auto' to estimate it from the signal; a speed "
+                            "that wanders is followed on a shaft line where the lines show it")
     speed.add_argument("--tacho", default=None, metavar="COLUMN",
                        help="a tachometer pulse channel of the same file (name or index): the speed "
                             "is read from it and a varying-speed record is order-tracked")
