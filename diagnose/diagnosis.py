@@ -96,16 +96,18 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
                     source: str = "signal", baseline: np.ndarray | None = None,
                     baseline_fs_hz: float | None = None,
                     notes: list[str] | None = None, speed_source: str = "given",
+                    speed_range_hz: tuple[float, float] | None = None,
                     follow_speed: bool = True) -> Diagnosis:
     """Diagnose one recording (1-D signal at ``fs_hz`` Hz, any unit) of ``geometry``
-    (``speed_source``: where a numeric ``rpm`` came from, for the report; ``follow_speed``:
-    order-track it on a shaft line when its speed wanders, see
-    :func:`~ballpass.diagnose.speed_source.follow_speed_changes`)."""
+    (``speed_source``: where a numeric ``rpm`` came from, for the report; ``speed_range_hz``:
+    the lowest and highest speed, Hz, of a recording already order-tracked to ``rpm``, which is
+    then not tracked again; ``follow_speed``: otherwise order-track it on a shaft line when its
+    speed wanders, see :func:`~ballpass.diagnose.speed_source.follow_speed_changes`)."""
     window_s = float(model.metadata_["record_duration_s"])
     warnings = check_signal(signal, fs_hz, min_duration_s=min(window_s, 0.5))
-    speed = resolve_speed(signal, fs_hz, rpm, speed_source)
+    speed = resolve_speed(signal, fs_hz, rpm, speed_source, speed_range_hz)
     tracking_note = None
-    if follow_speed:
+    if follow_speed and speed_range_hz is None:
         signal, speed, tracking_note = follow_speed_changes(signal, fs_hz, speed)
     drift = None if tracking_note else speed_drift_warning(signal, fs_hz, speed.shaft_hz)
     warnings += [drift] if drift else []
@@ -159,7 +161,7 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         base_fs = baseline_fs_hz or fs_hz
         try:
             check_signal(baseline, base_fs, min_duration_s=min(window_s, 0.5))
-            if follow_speed:
+            if follow_speed and speed_range_hz is None:
                 baseline, base_note = follow_baseline_speed(baseline, base_fs, speed.shaft_hz)
                 notes = [*(notes or []), *([base_note] if base_note else [])]
             _, base_lines = _evidence(baseline, base_fs * scale, shaft_read, geometry, scale)
@@ -262,12 +264,12 @@ def diagnose_file(path: Path, model: BearingDiagnosisModel, *, geometry: Bearing
     if rpm is None and rec.stored_rpm is not None and rec.stored_rpm[1] > 0:
         rpm, source = rec.stored_rpm[1], f"from the file's {rec.stored_rpm[0]}"
     channel = _SpeedChannel(tacho, pulses_per_rev, speed_column)
-    notes = list(rec.notes)
+    notes, speed_range = list(rec.notes), None
     if channel.column is not None:
         tracked, channel_notes = _order_tracked(rec, path, fs_hz, channel)
         notes += channel_notes
-        signal, rpm = tracked.signal, tracked.shaft_hz * 60.0
-        low, high = (hz * 60.0 for hz in tracked.speed_range_hz)
+        signal, rpm, speed_range = tracked.signal, tracked.shaft_hz * 60.0, tracked.speed_range_hz
+        low, high = tracked.speed_range_rpm
         source = (f"mean of the {channel.describe()}, {low:.0f}-{high:.0f} rpm over the record, "
                   "order-tracked to it")
     if resample_hz is not None and resample_hz != fs:
@@ -280,14 +282,11 @@ def diagnose_file(path: Path, model: BearingDiagnosisModel, *, geometry: Bearing
             baseline = _order_tracked(base, baseline_path, baseline_fs_hz or fs_hz, channel,
                                       shaft_hz=rpm / 60.0)[0].signal
     try:
-        result = diagnose_signal(signal, fs, geometry, model, rpm=rpm, source=str(path),
-                                 baseline=baseline, baseline_fs_hz=baseline_fs, notes=notes,
-                                 speed_source=source, follow_speed=channel.column is None)
+        return diagnose_signal(signal, fs, geometry, model, rpm=rpm, source=str(path),
+                               baseline=baseline, baseline_fs_hz=baseline_fs, notes=notes,
+                               speed_source=source, speed_range_hz=speed_range)
     except InputError as exc:   # name the file: the signal checks do not know it
         raise type(exc)(f"{path}: {exc}") from None
-    if channel.column is None:
-        return result
-    return dataclasses.replace(result, speed_range_rpm=(low, high))
 
 
 def _read_rated(path: Path, fs_hz: float | None, column: str | int | None, option: str):

@@ -49,6 +49,12 @@ class TrackedSignal:
     shaft_hz: float
     speed_range_hz: tuple[float, float]
 
+    @property
+    def speed_range_rpm(self) -> tuple[float, float]:
+        """:attr:`speed_range_hz` in rpm."""
+        low, high = self.speed_range_hz
+        return low * 60.0, high * 60.0
+
 
 def pulse_times(tacho: NDArray[np.float64], fs_hz: float) -> NDArray[np.float64]:
     """Times (s, from the first sample) of the rising edges of a pulse train.

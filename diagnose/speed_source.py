@@ -57,10 +57,11 @@ class Speed:
 
 
 def resolve_speed(signal: np.ndarray, fs_hz: float, rpm: float | str | None,
-                  given_as: str = "given") -> Speed:
+                  given_as: str = "given", range_hz: tuple[float, float] | None = None) -> Speed:
     """The shaft speed from ``rpm`` (a number, "auto" to estimate it, or None: refused); the
     shaft lines are read from the first :data:`SHAFT_LINES_MAX_S` of ``signal``. ``given_as``
-    says where a number came from."""
+    says where a number came from, ``range_hz`` the speed range (Hz) of a recording already
+    order-tracked to it."""
     if rpm is None:
         raise InputError("give the shaft speed with --rpm RPM, or --rpm auto to estimate it")
     head = signal[:round(SHAFT_LINES_MAX_S * fs_hz)]
@@ -78,7 +79,7 @@ def resolve_speed(signal: np.ndarray, fs_hz: float, rpm: float | str | None,
     if not (math.isfinite(rpm) and 0 < rpm <= MAX_RPM):
         raise InputError(f"shaft speed {rpm:g} rpm is not plausible; give --rpm in rpm "
                          f"(0 < rpm <= {MAX_RPM})")
-    return Speed(rpm / 60.0, given_as, hint=_speed_hint(head, fs_hz, rpm / 60.0))
+    return Speed(rpm / 60.0, given_as, hint=_speed_hint(head, fs_hz, rpm / 60.0), range_hz=range_hz)
 
 
 def _speed_hint(signal: np.ndarray, fs_hz: float, given_hz: float) -> str | None:
@@ -106,7 +107,7 @@ def follow_speed_changes(signal: np.ndarray, fs_hz: float,
     if tracking is None:
         return signal, speed, None
     tracked, order = tracking.tracked, tracking.order
-    low, high = (hz * 60.0 for hz in tracked.speed_range_hz)
+    low, high = tracked.speed_range_rpm
     source = (f"mean of its {order}x shaft line, {low:.0f}-{high:.0f} rpm over the record, "
               f"order-tracked to it; {speed.source}: {speed.shaft_hz * 60:.0f} rpm")
     note = (f"no tacho given: the shaft angle was read from the phase of the {order}x shaft line; "
@@ -122,7 +123,7 @@ def follow_baseline_speed(baseline: np.ndarray, fs_hz: float,
     tracking = track_shaft_harmonic(baseline, fs_hz, shaft_hz, target_hz=shaft_hz)
     if tracking is None:
         return baseline, None
-    low, high = (hz * 60.0 for hz in tracking.tracked.speed_range_hz)
+    low, high = tracking.tracked.speed_range_rpm
     return tracking.tracked.signal, (f"the baseline's speed ran {low:.0f}-{high:.0f} rpm: it was "
                                      f"order-tracked on its {tracking.order}x shaft line to the "
                                      f"recording's {shaft_hz * 60:.0f} rpm")
