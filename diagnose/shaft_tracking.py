@@ -19,10 +19,10 @@ al. (2005), :func:`track_shaft_harmonic`
 
 Only the recording itself says whether that worked: the *other* shaft harmonics, which the
 tracking did not use, must stand :data:`TRACKING_GAIN_DB` higher on average than the best
-untracked comb near the speed given or near the tracked mean, the tracked comb must be clear
-(:data:`~ballpass.diagnose.shaft_speed.MIN_SHAFT_LINES` of its harmonics at
-:data:`~ballpass.diagnose.shaft_speed.SHAFT_LINE_DB`), and its mean within
-:data:`MEAN_SPEED_RANGE` of the speed given. A steady machine gains nothing and keeps its
+untracked comb near the speed given or near the tracked mean, the tracked comb must show
+:data:`MIN_TRACKED_LINES` harmonics at :data:`~ballpass.diagnose.shaft_speed.SHAFT_LINE_DB`
+(the one followed and one to vouch for it: many machines show only 1x and 2x), and its mean
+must lie within :data:`MEAN_SPEED_RANGE` of the speed given. A steady machine gains nothing and keeps its
 recording as it is; so does one whose shaft lines are too weak to give the angle, or one whose
 harmonic band is held by a steady line of another series (a mains harmonic).
 
@@ -43,7 +43,6 @@ from scipy.signal import butter, resample_poly, sosfiltfilt
 from ..errors import InputError
 from .order_tracking import TrackedSignal, angular_resample
 from .shaft_speed import (
-    MIN_SHAFT_LINES,
     SHAFT_HARMONICS,
     SHAFT_LINE_DB,
     SPEED_TOLERANCE,
@@ -69,6 +68,10 @@ MEAN_SPEED_RANGE = 2 * SPEED_TOLERANCE
 """Largest relative distance of the tracked mean speed from the speed given: the +-5 % a given
 speed may be off, and as much again for one read off a wandering comb, whose spectrum peaks
 near the extremes of the wander."""
+MIN_TRACKED_LINES = 2
+"""Shaft harmonics that must stand out after the tracking: the one whose phase was followed and
+at least one other. The mean gain is taken over all the others, so with only two lines the
+second must rise by :data:`TRACKING_GAIN_DB` times the other harmonics' count."""
 MIN_TURNS = 20
 """Fewest shaft turns a recording must hold to be tracked."""
 MAX_COMB_S = 30.0
@@ -87,20 +90,24 @@ class HarmonicTracking:
         The shaft harmonic whose phase gave the angle.
     comb_gain_db : float
         How much higher (dB, mean) the other shaft harmonics stand after the tracking.
+    clear_lines : int
+        Shaft harmonics (of :data:`~ballpass.diagnose.shaft_speed.SHAFT_HARMONICS`) at
+        :data:`~ballpass.diagnose.shaft_speed.SHAFT_LINE_DB` after the tracking.
     """
 
     tracked: TrackedSignal
     order: int
     comb_gain_db: float
+    clear_lines: int
 
 
 def track_shaft_harmonic(signal: NDArray[np.float64], fs_hz: float, shaft_hz: float,
                          target_hz: float | None = None) -> HarmonicTracking | None:
     """``signal`` (at ``fs_hz``, Hz) order-tracked on the shaft harmonic near the speed
     ``shaft_hz`` (Hz) that sharpens the others most, to a steady ``target_hz`` (Hz; default:
-    its mean speed). None if none sharpens them by :data:`TRACKING_GAIN_DB` into a clear comb
-    (a steady speed, or too weak a comb), if the comb does not fit below Nyquist, or if the
-    recording holds under :data:`MIN_TURNS` turns."""
+    its mean speed). None if none sharpens them by :data:`TRACKING_GAIN_DB` into a comb of
+    :data:`MIN_TRACKED_LINES` clear lines (a steady speed, or too weak a comb), if the comb
+    does not fit below Nyquist, or if the recording holds under :data:`MIN_TURNS` turns."""
     if ((SHAFT_HARMONICS + BAND_HALF_WIDTH) * shaft_hz * (1 + SPEED_TOLERANCE) >= fs_hz / 2
             or len(signal) / fs_hz * shaft_hz < MIN_TURNS):
         return None
@@ -116,22 +123,23 @@ def track_shaft_harmonic(signal: NDArray[np.float64], fs_hz: float, shaft_hz: fl
     for order in range(1, SHAFT_HARMONICS + 1):
         marks = _harmonic_cycles(spectrum, low_fs, low.size, order * found, half_band,
                                  min(TRACK_BANDWIDTH_HZ, half_band / 2))
-        gain = None if marks is None else _comb_gain(low[:head], low_fs, marks, order, shaft_hz,
-                                                     before_db)
-        if gain is not None and gain >= TRACKING_GAIN_DB and (best is None or gain > best[2]):
-            best = (order, marks, gain)
+        judged = None if marks is None else _comb_gain(low[:head], low_fs, marks, order, shaft_hz,
+                                                       before_db)
+        if judged is not None and judged[0] >= TRACKING_GAIN_DB and (best is None or judged[0] > best[2]):
+            best = (order, marks, *judged)
     if best is None:
         return None
-    order, marks, gain = best
-    return HarmonicTracking(angular_resample(signal, fs_hz, marks, order, target_hz), order, gain)
+    order, marks, gain, clear = best
+    return HarmonicTracking(angular_resample(signal, fs_hz, marks, order, target_hz), order, gain, clear)
 
 
 def _comb_gain(head: NDArray[np.float64], fs_hz: float, marks: NDArray[np.float64], order: int,
-               shaft_hz: float, before_db: NDArray[np.float64]) -> float | None:
+               shaft_hz: float, before_db: NDArray[np.float64]) -> tuple[float, int] | None:
     """How much higher (dB, mean) the shaft harmonics other than ``order`` stand in ``head`` (at
     ``fs_hz``) order-tracked on the cycles ``marks`` (s) of that harmonic than untracked, the
     untracked comb read both as found near ``shaft_hz`` (``before_db``) and as found near the
-    tracked mean speed; None if the tracked comb is not clear or its mean is beyond
+    tracked mean speed, and how many tracked harmonics stand out; None if fewer than
+    :data:`MIN_TRACKED_LINES` do or the tracked mean is beyond
     :data:`MEAN_SPEED_RANGE` of ``shaft_hz`` (Hz): the band then followed another series' line,
     such as a mains harmonic."""
     try:
@@ -139,13 +147,13 @@ def _comb_gain(head: NDArray[np.float64], fs_hz: float, marks: NDArray[np.float6
     except InputError:      # too few cycles in a short record
         return None
     after_db = shaft_line_prominence_db(trial.signal, fs_hz, trial.shaft_hz)
-    if (np.sum(after_db >= SHAFT_LINE_DB) < MIN_SHAFT_LINES
-            or abs(trial.shaft_hz / shaft_hz - 1.0) > MEAN_SPEED_RANGE):
+    clear = int(np.sum(after_db >= SHAFT_LINE_DB))
+    if clear < MIN_TRACKED_LINES or abs(trial.shaft_hz / shaft_hz - 1.0) > MEAN_SPEED_RANGE:
         return None
     others = np.arange(SHAFT_HARMONICS) != order - 1
     near_mean_db = read_shaft_speed(head, fs_hz, trial.shaft_hz)[1]
     untracked = max(np.mean(before_db[others]), np.mean(near_mean_db[others]))
-    return float(np.mean(after_db[others]) - untracked)
+    return float(np.mean(after_db[others]) - untracked), clear
 
 
 def _harmonic_cycles(spectrum: NDArray[np.complex128], fs_hz: float, n: int, line_hz: float,

@@ -101,8 +101,8 @@ def follow_speed_changes(signal: np.ndarray, fs_hz: float,
     """``signal`` (at ``fs_hz``, Hz) order-tracked on its own shaft line when its shaft comb
     shows the speed wandering (:mod:`~ballpass.diagnose.shaft_tracking`), with the steady
     speed it then represents and a note saying so; else all as they are. A speed read from the
-    signal and doubted for too few clear shaft lines is no longer doubted once tracked: the
-    tracked comb is clear."""
+    signal and doubted for too few clear shaft lines is no longer doubted once the tracked comb
+    shows :data:`~ballpass.diagnose.shaft_speed.MIN_SHAFT_LINES` of them."""
     tracking = track_shaft_harmonic(signal, fs_hz, speed.shaft_hz)
     if tracking is None:
         return signal, speed, None
@@ -112,7 +112,8 @@ def follow_speed_changes(signal: np.ndarray, fs_hz: float,
               f"order-tracked to it; {speed.source}: {speed.shaft_hz * 60:.0f} rpm")
     note = (f"no tacho given: the shaft angle was read from the phase of the {order}x shaft line; "
             f"order-tracked on it, the other shaft harmonics stand {tracking.comb_gain_db:.0f} dB higher")
-    return tracked.signal, Speed(tracked.shaft_hz, source, range_hz=tracked.speed_range_hz), note
+    doubt = None if tracking.clear_lines >= MIN_SHAFT_LINES else speed.doubt
+    return tracked.signal, Speed(tracked.shaft_hz, source, doubt, range_hz=tracked.speed_range_hz), note
 
 
 def follow_baseline_speed(baseline: np.ndarray, fs_hz: float,

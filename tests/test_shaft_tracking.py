@@ -52,6 +52,17 @@ def test_a_wandering_speed_is_tracked_and_its_fault_line_sharpened(fluctuation):
     assert after > before + 6.0, (before, after)
 
 
+def test_a_machine_showing_only_1x_and_2x_is_tracked_on_one_and_vouched_for_by_the_other():
+    """Unbalance and misalignment give 1x and 2x; the higher harmonics need not show at all."""
+    x, speed = wandering(0.03, shaft_levels=(1.0, 0.6))
+    result = track_shaft_harmonic(x, FS, SHAFT_HZ)
+    assert result is not None and result.clear_lines == 2
+    assert result.tracked.shaft_hz == pytest.approx(speed.mean(), rel=0.001)
+    before = line_peak_db(x, SHAFT_HZ, FAULT_ORDER)
+    after = line_peak_db(result.tracked.signal, result.tracked.shaft_hz, FAULT_ORDER)
+    assert after > before + 6.0, (before, after)
+
+
 def test_a_steady_speed_is_left_as_it_is():
     x, _ = wandering(0.0)
     assert track_shaft_harmonic(x, FS, SHAFT_HZ) is None
@@ -85,12 +96,15 @@ def test_a_steady_mains_comb_beside_the_shaft_speed_is_not_tracked(given_hz):
     assert track_shaft_harmonic(x, FS, given_hz) is None
 
 
-def test_a_doubted_speed_is_trusted_once_tracked_and_kept_doubted_otherwise():
+def test_a_doubted_speed_is_trusted_once_tracked_to_a_clear_comb_and_kept_doubted_otherwise():
     doubted = Speed(SHAFT_HZ * 0.97, "estimated from the signal", doubt="too few shaft lines")
     x, speed = wandering(0.04)
     signal, tracked, note = follow_speed_changes(x, FS, doubted)
     assert tracked.doubt is None and "order-tracked" in tracked.source and "1x shaft line" in note
     assert tracked.shaft_hz == pytest.approx(speed.mean(), rel=0.001) and signal.size < x.size
+    two_lines, _ = wandering(0.04, shaft_levels=(1.0, 0.6))
+    signal, still, note = follow_speed_changes(two_lines, FS, doubted)
+    assert "order-tracked" in still.source and still.doubt == doubted.doubt     # 2 of 5 lines
     steady, _ = wandering(0.0)
     signal, kept, note = follow_speed_changes(steady, FS, doubted)
     assert signal is steady and kept == doubted and note is None
