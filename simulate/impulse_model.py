@@ -139,7 +139,7 @@ def load_vector(unbalance_ratio: float, unbalance_angle_rad: np.ndarray) -> tupl
     return np.hypot(along, across), np.arctan2(across, along)
 
 
-def _surface_speed_m_s(case: BearingCase) -> float:
+def surface_speed_m_s(case: BearingCase) -> float:
     """Speed at which the defect passes under the ball (outer, inner) or the races (ball), m/s."""
     g = case.geometry
     orders = fault_orders(g)
@@ -213,7 +213,7 @@ def record_excitation(case: BearingCase, start_s: float, n_samples: int, fs_hz: 
     q_max = sharing.max_ball_load_n
     rest_deflection = (q_max / load_deflection_constant(g)) ** (1 / BALL_EXPONENT)
     kappa = 1.5 * case.defect.effective_depth_m(g.ball_diameter_m) / rest_deflection
-    kernel = passage_kernel(case.defect.length_m / _surface_speed_m_s(case), kappa, fs_hz)
+    kernel = passage_kernel(case.defect.length_m / surface_speed_m_s(case), kappa, fs_hz)
     out += place_kernel(times, loads * q_max / case.mass_kg, kernel, start_s, fs_hz, n_samples)
     return out
 
