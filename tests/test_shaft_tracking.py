@@ -63,9 +63,21 @@ def test_a_machine_showing_only_1x_and_2x_is_tracked_on_one_and_vouched_for_by_t
     assert after > before + 6.0, (before, after)
 
 
-def test_a_steady_speed_is_left_as_it_is():
-    x, _ = wandering(0.0)
+@pytest.mark.parametrize("levels", [(1.0, 0.6, 0.5, 0.4, 0.3), (1.0, 0.15)])
+def test_a_steady_speed_is_left_as_it_is(levels):
+    x, _ = wandering(0.0, shaft_levels=levels)
     assert track_shaft_harmonic(x, FS, SHAFT_HZ) is None
+
+
+@pytest.mark.parametrize("levels", [(0.3, 0.0, 0.1), (0.2, 0.1)])
+def test_one_weak_line_of_a_short_steady_record_does_not_vouch_by_chance(levels):
+    """In a record of 30 turns a weak line's prominence wanders by several dB from one reading to
+    the next. Judged on the harmonics that show alone, following the noise phase of a harmonic
+    the machine does not show was kept for 3 of these 80 records; judged on all four others,
+    for none."""
+    tracked = [track_shaft_harmonic(wandering(0.0, shaft_levels=levels, duration_s=1.2, seed=seed)[0],
+                                    FS, SHAFT_HZ) for seed in range(40)]
+    assert all(t is None for t in tracked)
 
 
 def test_a_lone_shaft_line_cannot_vouch_for_its_own_tracking():
