@@ -10,7 +10,8 @@ the background. The call is reported as "uncertain" when
   stand out (:data:`~ballpass.diagnose.shaft_speed.MIN_SHAFT_LINES`); or
 - the probability is below :data:`MIN_CONFIDENCE` or the model's ``uncertain_below_`` (set on
   held-out simulated conditions), or fewer than two thirds of the windows agree; or
-- the envelope spectrum does not back it, or the record is more impulsive than a sound
+- the envelope spectrum does not back it, its lines sit on the multiples of a line frequency
+  whose harmonics stand as tones in its band, or the record is more impulsive than a sound
   bearing (:mod:`~ballpass.diagnose.verdict_checks`).
 
 With a baseline recording of the same machine in good condition, the verdict also weighs the
@@ -30,6 +31,7 @@ from scipy.signal import resample_poly
 
 from ..errors import InputError
 from ..simulate.geometry import BearingGeometry
+from .electrical_lines import line_frequency_tones
 from .features import envelope_evidence, extract_features
 from .model import IMPULSIVENESS_COLUMN, BearingDiagnosisModel
 from .novelty import novelty
@@ -53,7 +55,13 @@ from .speed_source import (
     speed_drift_warning,
 )
 from .verdict import UNCERTAIN, Diagnosis, LineEvidence
-from .verdict_checks import FAMILY_OF_FAULT, weigh_baseline, weigh_evidence, weigh_impulsiveness
+from .verdict_checks import (
+    FAMILY_OF_FAULT,
+    weigh_baseline,
+    weigh_electrical,
+    weigh_evidence,
+    weigh_impulsiveness,
+)
 
 MIN_WINDOW_AGREEMENT = 2 / 3
 """Below this share of windows agreeing with the verdict (a two-thirds majority), the call is
@@ -143,6 +151,11 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     ev, lines = _evidence(signal, fs_read, shaft_read, geometry, scale)
     if verdict != UNCERTAIN:
         verdict, reason = weigh_evidence(verdict, lines, ev)
+        reasons += [reason] if reason else []
+    if verdict != UNCERTAIN:
+        tones = line_frequency_tones(signal[:round(EVIDENCE_MAX_S * fs_hz)], fs_hz,
+                                     tuple(ev.band.band_hz[0]))
+        verdict, reason = weigh_electrical(verdict, ev, tones)
         reasons += [reason] if reason else []
     if verdict != UNCERTAIN:
         peak_sk = float(np.median(features[IMPULSIVENESS_COLUMN]))

@@ -5,6 +5,9 @@
   orders count only if they stand above the shaft orders beside them), and no other family may
   stand higher with lines that the called family's harmonics and sidebands do not explain;
   "healthy" needs no family at that level.
+- :func:`weigh_electrical`: a fault's lines must not sit on the multiples of a line frequency
+  whose harmonics stand as tones in the demodulation band: their beats alone make such lines
+  (:mod:`~ballpass.diagnose.electrical_lines`).
 - :func:`weigh_impulsiveness`: "healthy" must not be more impulsive than the model's simulated
   healthy machines.
 - :func:`weigh_baseline`: against a recording of the same machine when good, a fault must have
@@ -16,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from .band_metrics import prominence_at
+from .electrical_lines import MIN_TONES, LineTones
 from .fault_bands import FAULT_CLASS, FAULT_FAMILIES, LINE_FAMILIES, sideband_orders, unexplained_harmonics
 from .features import EnvelopeEvidence, FeatureOptions
 from .model import HEALTHY_IMPULSIVENESS_QUANTILE
@@ -95,6 +99,26 @@ def own_line_levels(verdict: str, ev: EnvelopeEvidence) -> dict[str, float | Non
                                   FeatureOptions().clean_tolerance)[0]
     return {FAULT_CLASS[family]: float(peaks[f, clear[f]].mean()) if clear[f].any() else None
             for f, family in enumerate(FAULT_FAMILIES)}
+
+
+def weigh_electrical(verdict: str, ev: EnvelopeEvidence, tones: LineTones | None) -> tuple[str, str | None]:
+    """A fault call checked against the line-frequency ``tones`` of its demodulation band: the
+    family's first line, where it was found, must lie off every multiple ``j`` of their line
+    frequency by more than the window it is read in (``line_width`` of it, at least two bins),
+    unless fewer than :data:`~ballpass.diagnose.electrical_lines.MIN_TONES` of the tones are off
+    the harmonics ``j``, ``2 j``, ... that the fault's own comb of lines would give."""
+    if verdict not in FAMILY_OF_FAULT or tones is None:
+        return verdict, None
+    found_hz = ev.found_hz[FAMILY_OF_FAULT[verdict]]
+    multiple = max(1, round(found_hz / tones.line_hz))
+    window_hz = max(2.0 * float(ev.freqs_hz[1] - ev.freqs_hz[0]), FeatureOptions().line_width * found_hz)
+    electrical = tones.off_comb(multiple)
+    if abs(found_hz - multiple * tones.line_hz) > window_hz or electrical < MIN_TONES:
+        return verdict, None
+    return UNCERTAIN, (f"the {verdict} lines ({found_hz:.1f} Hz and its harmonics) sit on multiples "
+                       f"of the {tones.line_hz:.2f} Hz line frequency, {electrical} of whose harmonics "
+                       "stand as tones in the demodulation band: their beats alone make such lines "
+                       "(electrical, or a fault?)")
 
 
 def weigh_impulsiveness(verdict: str, peak_sk: float, healthy_peak_sk: float) -> tuple[str, str | None]:
