@@ -76,12 +76,13 @@ def line_frequency_tones(signal: NDArray[np.float64], fs_hz: float,
         orders = np.arange(max(1, math.ceil(band_hz[0] / low)), math.floor(band_hz[1] / high) + 1)
         implied, harmonic = [], []
         for h in orders:
-            window = power[math.ceil(h * low / df): math.floor(h * high / df) + 1]
-            if window.size < 5:
+            first = math.ceil(h * low / df)
+            window = power[first: math.floor(h * high / df) + 1]
+            if window.size < 5:        # too few bins for a median to stand over
                 continue
             peak = int(np.argmax(window))
             if window[peak] >= 10 ** (TONE_DB / 10) * np.median(window):
-                implied.append((math.ceil(h * low / df) + peak) * df / h)
+                implied.append((first + peak) * df / h)
                 harmonic.append(h)
         if len(implied) < MIN_TONES:
             continue

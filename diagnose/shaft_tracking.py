@@ -22,9 +22,10 @@ tracking did not use, must stand :data:`TRACKING_GAIN_DB` higher on average than
 untracked comb near the speed given or near the tracked mean, the tracked comb must show
 :data:`MIN_TRACKED_LINES` harmonics at :data:`~ballpass.diagnose.shaft_speed.SHAFT_LINE_DB`
 (the one followed and one to vouch for it: many machines show only 1x and 2x), and its mean
-must lie within :data:`MEAN_SPEED_RANGE` of the speed given. A steady machine gains nothing and keeps its
-recording as it is; so does one whose shaft lines are too weak to give the angle, or one whose
-harmonic band is held by a steady line of another series (a mains harmonic).
+must lie within :data:`MEAN_SPEED_RANGE` of the speed given. A steady machine gains nothing
+and keeps its recording as it is; so does one whose shaft lines are too weak to give the
+angle, or one whose harmonic band is held by a steady line of another series (a mains
+harmonic).
 
 Reference: P. Bonnardot, M. El Badaoui, R.B. Randall, J. Daniere, F. Guillet, "Use of the
 acceleration signal of a gearbox in order to perform angular resampling (with limited speed
@@ -70,8 +71,8 @@ speed may be off, and as much again for one read off a wandering comb, whose spe
 near the extremes of the wander."""
 MIN_TRACKED_LINES = 2
 """Shaft harmonics that must stand out after the tracking: the one whose phase was followed and
-at least one other. The mean gain is taken over all the others, so with only two lines the
-second must rise by :data:`TRACKING_GAIN_DB` times the other harmonics' count."""
+at least one other. The mean gain is taken over all four others, so with only two lines the
+second must rise by four times :data:`TRACKING_GAIN_DB`."""
 MIN_TURNS = 20
 """Fewest shaft turns a recording must hold to be tracked."""
 MAX_COMB_S = 30.0
@@ -119,17 +120,17 @@ def track_shaft_harmonic(signal: NDArray[np.float64], fs_hz: float, shaft_hz: fl
     half_band = BAND_HALF_WIDTH * found
     padded = sfft.next_fast_len(low.size + round(PAD_RESPONSES * low_fs / half_band))
     spectrum = sfft.fft(low, padded)
-    best = None
+    kept = []       # (gain dB, order, marks, clear lines) of the trackings that worked
     for order in range(1, SHAFT_HARMONICS + 1):
         marks = _harmonic_cycles(spectrum, low_fs, low.size, order * found, half_band,
                                  min(TRACK_BANDWIDTH_HZ, half_band / 2))
         judged = None if marks is None else _comb_gain(low[:head], low_fs, marks, order, shaft_hz,
                                                        before_db)
-        if judged is not None and judged[0] >= TRACKING_GAIN_DB and (best is None or judged[0] > best[2]):
-            best = (order, marks, *judged)
-    if best is None:
+        if judged is not None and judged[0] >= TRACKING_GAIN_DB:
+            kept.append((judged[0], order, marks, judged[1]))
+    if not kept:
         return None
-    order, marks, gain, clear = best
+    gain, order, marks, clear = max(kept, key=lambda k: k[0])      # the first of equal gains
     return HarmonicTracking(angular_resample(signal, fs_hz, marks, order, target_hz), order, gain, clear)
 
 
@@ -139,9 +140,9 @@ def _comb_gain(head: NDArray[np.float64], fs_hz: float, marks: NDArray[np.float6
     ``fs_hz``) order-tracked on the cycles ``marks`` (s) of that harmonic than untracked, the
     untracked comb read both as found near ``shaft_hz`` (``before_db``) and as found near the
     tracked mean speed, and how many tracked harmonics stand out; None if fewer than
-    :data:`MIN_TRACKED_LINES` do or the tracked mean is beyond
-    :data:`MEAN_SPEED_RANGE` of ``shaft_hz`` (Hz): the band then followed another series' line,
-    such as a mains harmonic."""
+    :data:`MIN_TRACKED_LINES` do or the tracked mean is beyond :data:`MEAN_SPEED_RANGE` of
+    ``shaft_hz`` (Hz): the band then followed another series' line, such as a mains
+    harmonic."""
     try:
         trial = angular_resample(head, fs_hz, marks[marks < head.size / fs_hz], order)
     except InputError:      # too few cycles in a short record
