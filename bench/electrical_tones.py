@@ -27,19 +27,19 @@ from ballpass.datasets.sampling import realistic_spec
 from ballpass.diagnose.diagnosis import diagnose_signal
 from ballpass.diagnose.model_store import load_default_model
 from ballpass.diagnose.verdict import UNCERTAIN
+from ballpass.diagnose.verdict_checks import FAMILY_OF_FAULT
 from ballpass.simulate.catalogue import CATALOGUE
 from ballpass.simulate.kinematics import fault_orders
 from ballpass.simulate.records import synthesize
 
 FS_HZ, DURATION_S, LINE_HZ = 12_000.0, 4.0, 50.0
 RECTIFIER_HARMONICS = (29, 31, 35, 37, 41, 43, 47, 49)
-FAMILY = {"outer": "bpfo", "inner": "bpfi", "ball": "two_bsf"}
 
 
 def coincident_rpm(bearing: str, fault: str) -> float:
     """The speed near 1800 rpm at which ``fault``'s frequency is a multiple of twice the line
     frequency (rpm)."""
-    order = getattr(fault_orders(CATALOGUE[bearing]), FAMILY[fault])
+    order = getattr(fault_orders(CATALOGUE[bearing]), FAMILY_OF_FAULT[fault])
     line_hz = max(1, round(order * 30.0 / (2 * LINE_HZ))) * 2 * LINE_HZ
     return 60.0 * line_hz / order
 
@@ -74,7 +74,7 @@ def main() -> None:
     parser.add_argument("--level", type=float, default=0.5, help="tones' rms over the record's")
     parser.add_argument("--jobs", type=int, default=2)
     args = parser.parse_args()
-    cases = list(itertools.product(CATALOGUE, FAMILY, (True, False), range(args.seeds)))
+    cases = list(itertools.product(CATALOGUE, FAMILY_OF_FAULT, (True, False), range(args.seeds)))
     rows = Parallel(n_jobs=args.jobs)(
         delayed(diagnose_case)(bearing, fault, truth, tones, args.level, seed)
         for seed, (bearing, fault, tones, _) in enumerate(tqdm(cases, desc="records"))

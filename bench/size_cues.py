@@ -41,13 +41,12 @@ from ballpass.diagnose.features import extract_features
 from ballpass.diagnose.preprocess import prepare
 from ballpass.diagnose.readers import read_recording
 from ballpass.diagnose.training import default_model_config_path
+from ballpass.diagnose.verdict_checks import FAMILY_OF_FAULT
 from ballpass.simulate.impulse_model import surface_speed_m_s
 from ballpass.simulate.kinematics import fault_orders
 from ballpass.simulate.records import synthesize
 
 DEFAULT_MANIFEST = Path(__file__).resolve().parents[2] / "shared" / "data" / "real" / "manifest.csv"
-FAMILY = {"outer": "bpfo", "inner": "bpfi", "ball": "two_bsf"}
-"""The envelope-line family of each fault type (also its impact rate in :class:`FaultOrders`)."""
 CHUNK = 250
 
 
@@ -78,11 +77,12 @@ def cues(signals: np.ndarray, fs_hz: float, shaft_hz: np.ndarray, geometries: li
     features = extract_features(signals, fs_hz, shaft_hz, geometries)
     x, fs_a = prepare(signals, fs_hz)
     band = bandpass(x, fs_a, features[["demod_low_hz", "demod_high_hz"]].to_numpy())
-    impact_orders = np.array([getattr(fault_orders(g), FAMILY[f])
+    impact_orders = np.array([getattr(fault_orders(g), FAMILY_OF_FAULT[f])
                               for g, f in zip(geometries, faults, strict=True)])
     return pd.DataFrame({
         "pulse_width_ms": pulse_width_s(band, fs_a, 1.0 / (impact_orders * shaft_hz)) * 1e3,
-        "line_level_db": [features.loc[i, f"{FAMILY[f]}_clean_prominence_db"] for i, f in enumerate(faults)],
+        "line_level_db": [features.loc[i, f"{FAMILY_OF_FAULT[f]}_clean_prominence_db"]
+                          for i, f in enumerate(faults)],
     })
 
 

@@ -70,6 +70,12 @@ class LineReadings:
     background: NDArray[np.float64]
 
 
+def line_half_width_bins(centre_bins: NDArray[np.float64] | float, line_width: float) -> NDArray[np.float64]:
+    """Half-width (bins) of the window a line at ``centre_bins`` is read in: ``line_width`` of
+    its frequency, at least :data:`MIN_HALF_WIDTH_BINS`."""
+    return np.maximum(MIN_HALF_WIDTH_BINS, line_width * np.asarray(centre_bins, dtype=float))
+
+
 def spectrum_span_hz(highest_line_hz: float, df_hz: float, line_width: float) -> float:
     """Envelope frequencies (Hz) a spectrum must cover so lines up to ``highest_line_hz`` read."""
     margin_bins = (2 * BACKGROUND_BLOCKS + 1) * BACKGROUND_BLOCK_BINS + MIN_HALF_WIDTH_BINS
@@ -143,7 +149,7 @@ def read_lines(
     nominal = harmonic_orders(line_orders, harmonics) * bins_per_order             # (N, F, K)
     slip = _comb_slip(ses, bg, nominal, slip_tolerance)
     centre = nominal * (1.0 + slip[..., np.newaxis])
-    half = np.maximum(MIN_HALF_WIDTH_BINS, line_width * centre)
+    half = line_half_width_bins(centre, line_width)
     peak, energy, bg_line = _window_stats(ses, bg, centre, half)
     n_sb = sideband_orders.shape[1]
     offset = (sideband_orders * (1.0 + slip[:, :n_sb]))[..., np.newaxis] * bins_per_order
@@ -165,7 +171,7 @@ def prominence_at(ses: NDArray[np.float64], bg: NDArray[np.float64], centre_bins
                   line_width: float) -> NDArray[np.float64]:
     """Peak over background (dB) of lines read at ``centre_bins`` (N, ...) of spectra (N, M), in
     windows as wide as :func:`read_lines`' (``max(2 bins, line_width x centre)`` each side)."""
-    half = np.maximum(MIN_HALF_WIDTH_BINS, line_width * centre_bins)
+    half = line_half_width_bins(centre_bins, line_width)
     peak, _, bg_line = _window_stats(ses, bg, centre_bins, half)
     return _db(peak / bg_line)
 

@@ -149,19 +149,19 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         verdict = UNCERTAIN
         reasons.append(f"only {agreement:.0%} of the windows agree")
     ev, lines = _evidence(signal, fs_read, shaft_read, geometry, scale)
+    head = signal[:round(EVIDENCE_MAX_S * fs_hz)]       # its first EVIDENCE_MAX_S seconds
     if verdict != UNCERTAIN:
         verdict, reason = weigh_evidence(verdict, lines, ev)
         reasons += [reason] if reason else []
     if verdict != UNCERTAIN:
-        tones = line_frequency_tones(signal[:round(EVIDENCE_MAX_S * fs_hz)], fs_hz,
-                                     tuple(ev.band.band_hz[0]))
+        tones = line_frequency_tones(head, fs_hz, tuple(ev.band.band_hz[0]))
         verdict, reason = weigh_electrical(verdict, ev, tones)
         reasons += [reason] if reason else []
     if verdict != UNCERTAIN:
         peak_sk = float(np.median(features[IMPULSIVENESS_COLUMN]))
         verdict, reason = weigh_impulsiveness(verdict, peak_sk, model.healthy_peak_sk_)
         reasons += [reason] if reason else []
-    flatness = spectral_flatness(signal[:round(EVIDENCE_MAX_S * fs_hz)], fs_hz)
+    flatness = spectral_flatness(head, fs_hz)
     if flatness > WHITE_FLATNESS:
         warnings.append(f"the spectrum is flat like white noise (flatness {flatness:.2f}): no "
                         "resonance or shaft line shows; check that the sensor is mounted, powered "

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .band_metrics import prominence_at
+from .band_metrics import line_half_width_bins, prominence_at
 from .electrical_lines import MIN_TONES, LineTones
 from .fault_bands import FAULT_CLASS, FAULT_FAMILIES, LINE_FAMILIES, sideband_orders, unexplained_harmonics
 from .features import EnvelopeEvidence, FeatureOptions
@@ -104,14 +104,16 @@ def own_line_levels(verdict: str, ev: EnvelopeEvidence) -> dict[str, float | Non
 def weigh_electrical(verdict: str, ev: EnvelopeEvidence, tones: LineTones | None) -> tuple[str, str | None]:
     """A fault call checked against the line-frequency ``tones`` of its demodulation band: the
     family's first line, where it was found, must lie off every multiple ``j`` of their line
-    frequency by more than the window it is read in (``line_width`` of it, at least two bins),
-    unless fewer than :data:`~ballpass.diagnose.electrical_lines.MIN_TONES` of the tones are off
-    the harmonics ``j``, ``2 j``, ... that the fault's own comb of lines would give."""
+    frequency by more than the window it is read in
+    (:func:`~ballpass.diagnose.band_metrics.line_half_width_bins`), unless fewer than
+    :data:`~ballpass.diagnose.electrical_lines.MIN_TONES` of the tones are off the harmonics
+    ``j``, ``2 j``, ... that the fault's own comb of lines would give."""
     if verdict not in FAMILY_OF_FAULT or tones is None:
         return verdict, None
     found_hz = ev.found_hz[FAMILY_OF_FAULT[verdict]]
     multiple = max(1, round(found_hz / tones.line_hz))
-    window_hz = max(2.0 * float(ev.freqs_hz[1] - ev.freqs_hz[0]), FeatureOptions().line_width * found_hz)
+    bin_hz = float(ev.freqs_hz[1] - ev.freqs_hz[0])
+    window_hz = float(line_half_width_bins(found_hz / bin_hz, FeatureOptions().line_width)) * bin_hz
     electrical = tones.off_comb(multiple)
     if abs(found_hz - multiple * tones.line_hz) > window_hz or electrical < MIN_TONES:
         return verdict, None
