@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 import ballpass
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -21,6 +23,26 @@ def test_subpackages_import_under_ballpass():
     for module in (ballpass.simulate, ballpass.datasets, ballpass.diagnose, ballpass.cli):
         assert module.__name__.startswith("ballpass.")
     assert ballpass.__version__ != "0.0.0+unknown"
+
+
+def test_simulate_names_load_on_first_use():
+    import ballpass.simulate as simulate
+
+    for name in simulate.__all__:
+        assert getattr(simulate, name) is not None, name
+    assert set(simulate.__all__) <= set(dir(simulate))
+    with pytest.raises(AttributeError, match="no_such_name"):
+        _ = simulate.no_such_name
+
+
+def test_command_line_help_imports_no_numerics_stack(tmp_path):
+    # `ballpass --help` and `ballpass frequencies` must answer at once: the integrator (numba,
+    # scipy.signal) and the classifier (sklearn, skops) load only for the commands that use them.
+    probe = ("import sys, ballpass.cli; print(sorted(m for m in ('numba', 'scipy.signal', 'sklearn', "
+             "'skops', 'pandas') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True,
+                         cwd=tmp_path)
+    assert out.stdout.strip() == "[]"
 
 
 def test_no_top_level_card_packages_installed_by_us(tmp_path):
