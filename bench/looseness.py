@@ -13,6 +13,7 @@ diagnosed as ``diagnose`` does; the table gives per rub and fault type the share
 
     python bench/looseness.py
     python bench/looseness.py --seeds 4 --levels 1 3 --orders 0.5 1
+    python bench/looseness.py --model model.skops
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from __future__ import annotations
 import argparse
 import itertools
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -28,23 +30,32 @@ from tqdm import tqdm
 
 from ballpass.datasets.sampling import realistic_spec
 from ballpass.diagnose.diagnosis import diagnose_signal
-from ballpass.diagnose.model_store import load_default_model
+from ballpass.diagnose.model_store import load_default_model, load_model
 from ballpass.diagnose.verdict import UNCERTAIN
 from ballpass.simulate.catalogue import CATALOGUE
 from ballpass.simulate.records import synthesize
 
 FS_HZ, DURATION_S = 12_000.0, 8.0
 FAULTS = ("healthy", "outer", "inner", "ball")
+CHUNK = 12
+"""Records diagnosed per task (each task loads the model once)."""
 
 
-def diagnose_case(bearing: str, fault: str, seed: int, order: float, level: float) -> dict:
+def diagnose_cases(cases: list[tuple], model_path: str | None) -> list[dict]:
+    """:func:`diagnose_case` on each of ``cases``, with the model at ``model_path`` (default:
+    shipped) loaded once."""
+    model = load_model(Path(model_path)) if model_path else load_default_model()
+    return [diagnose_case(*case, model) for case in cases]
+
+
+def diagnose_case(bearing: str, fault: str, seed: int, order: float, level: float, model) -> dict:
     """One record with rub impacts at ``order`` per turn, ``level`` x the bearing signal's rms."""
     rpm = float(np.random.default_rng([seed, 7]).uniform(900.0, 2400.0))
     spec = realistic_spec({"fault": fault, "geometry": CATALOGUE[bearing], "shaft_hz": rpm / 60.0,
                            "defect_length_m": 0.0 if fault == "healthy" else 0.5e-3}, seed)
     spec = replace(spec, rub_level=level, rub_order=order)
     x = synthesize([spec], FS_HZ, DURATION_S)[0]
-    d = diagnose_signal(x, FS_HZ, spec.geometry, load_default_model(), rpm=rpm)
+    d = diagnose_signal(x, FS_HZ, spec.geometry, model, rpm=rpm)
     return {"rub": f"{level:g} x rms at {order:g}/turn" if level else "none", "fault": fault,
             "right": d.verdict == fault, "uncertain": d.verdict == UNCERTAIN,
             "wrong": d.verdict not in (fault, UNCERTAIN),
@@ -58,12 +69,15 @@ def main() -> None:
                         help="rub rms over the bearing signal's")
     parser.add_argument("--orders", type=float, nargs="+", default=[0.5, 1.0], help="impacts per turn")
     parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--model", default=None, help="a .skops model (default: shipped)")
     args = parser.parse_args()
     rubs = [(1.0, 0.0), *itertools.product(args.orders, args.levels)]
-    cases = list(itertools.product(CATALOGUE, FAULTS, range(args.seeds), rubs))
-    rows = Parallel(n_jobs=args.jobs)(
-        delayed(diagnose_case)(bearing, fault, seed, order, level)
-        for bearing, fault, seed, (order, level) in tqdm(cases, desc="records"))
+    cases = [(bearing, fault, seed, order, level) for bearing, fault, seed, (order, level)
+             in itertools.product(CATALOGUE, FAULTS, range(args.seeds), rubs)]
+    chunks = [cases[i:i + CHUNK] for i in range(0, len(cases), CHUNK)]
+    rows = [row for part in Parallel(n_jobs=args.jobs)(
+        delayed(diagnose_cases)(chunk, args.model) for chunk in tqdm(chunks, desc=f"{CHUNK} records"))
+        for row in part]
     table = pd.DataFrame(rows).groupby(["rub", "fault"])[["right", "uncertain", "wrong", "named"]].mean()
     print(f"{len(rows)} records ({len(CATALOGUE)} bearings x {args.seeds} seeds per row), "
           f"{DURATION_S:g} s at {FS_HZ:g} Hz; shares in %:\n")
