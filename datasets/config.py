@@ -117,6 +117,8 @@ PARAMETERS: dict[str, Parameter] = {
     "am_noise_depth": Parameter("float", 0.0, 1.0),
     "am_noise_order": Parameter("float", 0.0, 1000.0),
     "cage_noise_depth": Parameter("float", 0.0, 1.0),
+    "rub_level": Parameter("float", 0.0, _INF),
+    "rub_order": Parameter("float", 0.0, 100.0, open_low=True),
     "snr_db": Parameter("float", -60.0, _INF),
     "noise_colour": Parameter("float", 0.0, 3.0),
     "units": Parameter("str", names=("m/s^2", "g")),

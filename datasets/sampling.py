@@ -128,6 +128,8 @@ def record_spec(config: DatasetConfig, index: int) -> RecordSpec:
         unbalance_ratio=value("unbalance_ratio"),
         unbalance_phase_rad=math.radians(value("unbalance_phase_deg")),
         cage_noise_depth=value("cage_noise_depth"),
+        rub_level=value("rub_level"),
+        rub_order=value("rub_order"),
         seed=synth_seed,
         **defect,
         **lines,

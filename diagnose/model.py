@@ -19,8 +19,9 @@ It also keeps two thresholds learnt from the simulation, never from real data:
   right at least ``target_precision`` of the time. Below it, a call is "uncertain".
 - ``healthy_peak_sk_``: the :data:`HEALTHY_IMPULSIVENESS_QUANTILE` quantile of the spike-trimmed
   spectral kurtosis (``demod_peak_sk``) over the simulated healthy records, whose nuisances
-  include modulated noise and isolated spikes. A record more impulsive than that holds
-  impacts; if no fault family's lines stand out it is not called "healthy".
+  include modulated noise and isolated spikes, but not those with a knocking part (a set's
+  ``rub_level`` > 0: their impacts are what the check looks for). A record more impulsive than
+  that holds impacts; if no fault family's lines stand out it is not called "healthy".
 """
 
 from __future__ import annotations
@@ -126,11 +127,12 @@ class BearingDiagnosisModel:
         self.seed = seed
 
     def fit(self, features: pd.DataFrame, fault: Sequence[str], size_mm: Sequence[float],
-            groups: Sequence) -> TrainingReport:
+            groups: Sequence, impulsiveness_reference: Sequence[bool] | None = None) -> TrainingReport:
         """Fit on simulated records; returns the held-out report.
 
         ``groups`` names each record's simulated condition: records of one condition never sit
-        on both sides of a fold.
+        on both sides of a fold. ``impulsiveness_reference`` marks the records whose healthy
+        ones set ``healthy_peak_sk_`` (default all): sound machines with no knocking part.
         """
         y = np.asarray(fault, dtype=object)
         size = np.asarray(size_mm, dtype=float)
@@ -153,6 +155,8 @@ class BearingDiagnosisModel:
         self.uncertain_below_ = _confidence_threshold(held_out, classes, y,
                                                       self.target_precision)
         healthy = y == "healthy"
+        if impulsiveness_reference is not None:
+            healthy &= np.asarray(impulsiveness_reference, dtype=bool)
         peak_sk = features[IMPULSIVENESS_COLUMN].to_numpy(dtype=float)
         self.healthy_peak_sk_ = (float(np.quantile(peak_sk[healthy], HEALTHY_IMPULSIVENESS_QUANTILE))
                                  if healthy.any() else float("inf"))

@@ -82,7 +82,9 @@ def train_model(features: pd.DataFrame, labels: pd.DataFrame, *, fs_hz: float,
         raise InputError("the training set needs at least two fault types")
     model = BearingDiagnosisModel(model_feature_columns(features.columns), seed=seed)
     groups = labels["condition"].to_numpy() if "condition" in labels else np.arange(len(labels))
-    report = model.fit(features, labels["fault"].to_numpy(), size_labels_mm(labels), groups)
+    knock_free = labels["rub_level"].to_numpy() == 0 if "rub_level" in labels else None
+    report = model.fit(features, labels["fault"].to_numpy(), size_labels_mm(labels), groups,
+                       impulsiveness_reference=knock_free)
     model.metadata_ = {
         "ballpass_version": __version__,
         "record_duration_s": float(duration_s),

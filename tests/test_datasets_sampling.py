@@ -131,3 +131,19 @@ def test_cage_rate_noise_is_drawn_last_within_its_range():
         changed = record_spec(other, i)
         assert 0.5 <= changed.cage_noise_depth <= 0.6
         assert dataclasses.replace(changed, cage_noise_depth=spec.cage_noise_depth) == spec
+
+
+def test_rub_impacts_are_off_by_default_and_drawn_last():
+    import dataclasses
+
+    config = load_config(n=200)
+    specs = [record_spec(config, i) for i in range(config.n_records)]
+    assert all(s.rub_level == 0.0 for s in specs)
+    knocking = load_config(n=200, params=["rub_level=uniform:0.5,2", "rub_order=choice:0.5,1"])
+    orders = set()
+    for i, spec in enumerate(specs):
+        changed = record_spec(knocking, i)
+        assert 0.5 <= changed.rub_level <= 2.0
+        orders.add(changed.rub_order)
+        assert dataclasses.replace(changed, rub_level=0.0, rub_order=spec.rub_order) == spec
+    assert orders == {0.5, 1.0}

@@ -13,6 +13,7 @@ import skops.io as sio
 from ballpass.datasets import load_dataset
 from ballpass.diagnose.diagnosis import diagnose_signal, windows_of
 from ballpass.diagnose.features import EnvelopeEvidence
+from ballpass.diagnose.model import HEALTHY_IMPULSIVENESS_QUANTILE
 from ballpass.diagnose.model_store import load_model, save_model
 from ballpass.diagnose.novelty import NOVEL_SHARE
 from ballpass.diagnose.speed_source import speed_drift_warning
@@ -221,6 +222,20 @@ def test_healthy_impulsiveness_threshold_is_below_typical_faults(small_model, sm
     healthy = features["demod_peak_sk"][labels["fault"] == "healthy"]
     assert healthy.max() >= model.healthy_peak_sk_ > healthy.median()
     assert model.healthy_peak_sk_ < faulty.median()
+
+
+def test_knocking_sound_machines_do_not_set_the_healthy_impulsiveness(small_training_set):
+    # A training set may hold sound machines with a knocking part (rub_level > 0): they are
+    # healthy bearings, but their impacts must not raise what a sound machine may show.
+    features, labels = dataset_features(small_training_set)
+    healthy = (labels["fault"] == "healthy").to_numpy()
+    peak_sk = features["demod_peak_sk"].to_numpy()
+    impulsive = healthy & (peak_sk > np.median(peak_sk[healthy]))
+    labels = labels.assign(rub_level=np.where(impulsive, 1.0, 0.0))
+    model, _ = train_model(features, labels, fs_hz=9000.0, duration_s=1.0)
+    quiet = peak_sk[healthy & ~impulsive]
+    assert model.healthy_peak_sk_ == pytest.approx(np.quantile(quiet, HEALTHY_IMPULSIVENESS_QUANTILE))
+    assert model.healthy_peak_sk_ < np.quantile(peak_sk[healthy], HEALTHY_IMPULSIVENESS_QUANTILE)
 
 
 def test_gain_does_not_change_the_diagnosis(small_model):
