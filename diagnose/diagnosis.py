@@ -115,7 +115,7 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     speed wanders, see :func:`~ballpass.diagnose.speed_source.follow_speed_changes`)."""
     window_s = float(model.metadata_["record_duration_s"])
     warnings = check_signal(signal, fs_hz, min_duration_s=min(window_s, 0.5))
-    speed = resolve_speed(signal, fs_hz, rpm, speed_source, speed_range_hz)
+    speed = resolve_speed(signal, fs_hz, rpm, speed_source, speed_range_hz, geometry)
     tracking_note = None
     if follow_speed and speed_range_hz is None:
         signal, speed, tracking_note = follow_speed_changes(signal, fs_hz, speed)

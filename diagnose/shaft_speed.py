@@ -18,6 +18,9 @@ Limits of :func:`estimate_shaft_hz`
   if the shaft's harmonics stand out. Electrical lines (50/60 Hz and harmonics) below the shaft
   speed, a gear mesh or a fan's blade-pass series can win instead, as can 2x the shaft speed
   when the odd harmonics are missing. Check :func:`shaft_line_prominence_db`.
+- The bearing's own combs (a sound bearing's ball-pass vibration at BPFO, a fault's lines) are
+  harmonic series too. Knowing the bearing, :func:`estimate_shaft_speed` looks behind them for
+  the shaft; with no shaft lines to find there, the comb is still taken for the shaft.
 - Its resolution is about one spectral bin divided by ``harmonics`` (0.2 Hz for a 1 s record
   with 5 harmonics): rough for short records, but the fault-line reading searches
   ``slip_tolerance`` around the kinematic orders anyway.
@@ -28,6 +31,9 @@ Report the estimate to the user; prefer a measured or nameplate speed refined wi
 """
 
 from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.fft as sfft
@@ -49,6 +55,9 @@ SEARCH_MIN_HZ, SEARCH_MAX_HZ = 5.0, 100.0
 """Shaft frequencies (Hz) an estimate without a nominal speed searches: 300-6000 rpm."""
 SPEED_TOLERANCE = 0.05
 """Relative range searched around a nominal speed (+- 5 %: nameplate error and slip)."""
+BEARING_LINE_SLIP = 0.06
+"""How far (relative) under its kinematic order a bearing comb taken for the shaft may sit:
+cage slip (real bearings show up to 5 %) and the estimate's own error."""
 CANDIDATE_TIE_DB = 3.0
 """Harmonic series whose mean prominence is within this many dB of the best one tie; the
 lowest frequency among them is the estimate."""
@@ -229,13 +238,59 @@ def _line_db(x, fs_hz, shaft_hz, harmonics, log_ratio) -> NDArray[np.float64]:
 
 
 def read_shaft_speed(signal: NDArray[np.float64], fs_hz: float,
-                     nominal_hz: float | None = None) -> tuple[float, NDArray[np.float64]]:
-    """One record's (shape (T,)) shaft frequency (Hz), refined near ``nominal_hz`` or, if None, estimated,
-    and the prominence (dB) of its :data:`SHAFT_HARMONICS` harmonics, from one spectrum."""
+                     nominal_hz: float) -> tuple[float, NDArray[np.float64]]:
+    """One record's (shape (T,)) shaft frequency (Hz) refined near ``nominal_hz``, and the
+    prominence (dB) of its :data:`SHAFT_HARMONICS` harmonics, from one spectrum."""
     x = as_records(signal)
     log_ratio = _log_prominence(x)
-    if nominal_hz is None:
-        shaft = _estimate(x, fs_hz, SEARCH_MIN_HZ, SEARCH_MAX_HZ, SHAFT_HARMONICS, log_ratio)
-    else:
-        shaft = _refine(x, fs_hz, nominal_hz, SPEED_TOLERANCE, SHAFT_HARMONICS, log_ratio)
+    shaft = _refine(x, fs_hz, nominal_hz, SPEED_TOLERANCE, SHAFT_HARMONICS, log_ratio)
     return float(shaft[0]), _line_db(x, fs_hz, shaft, SHAFT_HARMONICS, log_ratio)[0]
+
+
+@dataclass(frozen=True)
+class ShaftEstimate:
+    """A shaft speed read from a record with no nominal value (:func:`estimate_shaft_speed`).
+
+    Attributes
+    ----------
+    shaft_hz : float
+        The estimate (Hz).
+    lines_db : ndarray, shape (SHAFT_HARMONICS,)
+        How far its harmonics stand over the background (dB).
+    behind_comb_order : float or None
+        The bearing order (e.g. BPFO) of the comb first taken for the shaft, when the shaft was
+        found behind it; None when the comb found is the shaft's.
+    """
+
+    shaft_hz: float
+    lines_db: NDArray[np.float64]
+    behind_comb_order: float | None = None
+
+
+def estimate_shaft_speed(signal: NDArray[np.float64], fs_hz: float,
+                         bearing_orders: Sequence[float] = ()) -> ShaftEstimate:
+    """One record's (shape (T,)) shaft speed with no nominal value, knowing the bearing.
+
+    The comb :func:`estimate_shaft_hz` finds may be one of the bearing's own instead of the
+    shaft's: the ball-pass vibration of a sound bearing's varying compliance, or a fault's
+    lines, at one of ``bearing_orders`` (shaft orders above 1: BPFO, BPFI, 2xBSF). The shaft
+    that comb would give, ``f / order``, is searched (up to :data:`BEARING_LINE_SLIP` above it,
+    as bearing lines sit below their kinematic orders) and taken instead when its harmonics
+    stand out (:data:`MIN_SHAFT_LINES` of them at :data:`SHAFT_LINE_DB`; they lie between the
+    bearing comb's lines, where that comb puts none), the one standing highest if several do.
+    """
+    x = as_records(signal)
+    log_ratio = _log_prominence(x)
+    found = _estimate(x, fs_hz, SEARCH_MIN_HZ, SEARCH_MAX_HZ, SHAFT_HARMONICS, log_ratio)
+    best = ShaftEstimate(float(found[0]), _line_db(x, fs_hz, found, SHAFT_HARMONICS, log_ratio)[0])
+    df = fs_hz / x.shape[-1]
+    for order in (o for o in bearing_orders if o > 1.0):
+        nominal = found / order * (1 + BEARING_LINE_SLIP / 2)
+        if nominal[0] * (1 - BEARING_LINE_SLIP / 2) < max(SEARCH_MIN_HZ, 2 * df):
+            continue
+        behind = _refine(x, fs_hz, nominal, BEARING_LINE_SLIP / 2, SHAFT_HARMONICS, log_ratio)
+        behind_db = _line_db(x, fs_hz, behind, SHAFT_HARMONICS, log_ratio)[0]
+        if np.sum(behind_db >= SHAFT_LINE_DB) >= MIN_SHAFT_LINES and (
+                best.behind_comb_order is None or behind_db.mean() > best.lines_db.mean()):
+            best = ShaftEstimate(float(behind[0]), behind_db, order)
+    return best

@@ -17,11 +17,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
+from ..simulate.geometry import BearingGeometry
+from ..simulate.kinematics import fault_orders
 from .shaft_speed import (
     MIN_SHAFT_LINES,
     SHAFT_HARMONICS,
     SHAFT_LINE_DB,
     SPEED_TOLERANCE,
+    estimate_shaft_speed,
     read_shaft_speed,
 )
 from .shaft_tracking import track_shaft_harmonic
@@ -57,29 +60,44 @@ class Speed:
 
 
 def resolve_speed(signal: np.ndarray, fs_hz: float, rpm: float | str | None,
-                  given_as: str = "given", range_hz: tuple[float, float] | None = None) -> Speed:
+                  given_as: str = "given", range_hz: tuple[float, float] | None = None,
+                  geometry: BearingGeometry | None = None) -> Speed:
     """The shaft speed from ``rpm`` (a number, "auto" to estimate it, or None: refused); the
     shaft lines are read from the first :data:`SHAFT_LINES_MAX_S` of ``signal``. ``given_as``
     says where a number came from, ``range_hz`` the speed range (Hz) of a recording already
-    order-tracked to it."""
+    order-tracked to it; an estimate is checked against the combs of the bearing ``geometry``
+    (:func:`~ballpass.diagnose.shaft_speed.estimate_shaft_speed`)."""
     if rpm is None:
         raise InputError("give the shaft speed with --rpm RPM, or --rpm auto to estimate it")
     head = signal[:round(SHAFT_LINES_MAX_S * fs_hz)]
     if rpm == "auto":
-        shaft, lines_db = read_shaft_speed(head, fs_hz)
-        seen = int(np.sum(lines_db >= SHAFT_LINE_DB))
-        source = (f"estimated from the signal ({shaft * 60:.0f} rpm; {seen} of {len(lines_db)} "
-                  f"shaft harmonics {SHAFT_LINE_DB:.0f} dB over the background)")
-        doubt = None
-        if seen < MIN_SHAFT_LINES:
-            doubt = (f"the shaft speed could not be read from the signal (only {seen} of "
-                     f"{len(lines_db)} harmonics of {shaft * 60:.0f} rpm stand out); give --rpm")
-        return Speed(shaft, source, doubt)
+        return _estimated_speed(head, fs_hz, geometry)
     rpm = float(rpm)
     if not (math.isfinite(rpm) and 0 < rpm <= MAX_RPM):
         raise InputError(f"shaft speed {rpm:g} rpm is not plausible; give --rpm in rpm "
                          f"(0 < rpm <= {MAX_RPM})")
     return Speed(rpm / 60.0, given_as, hint=_speed_hint(head, fs_hz, rpm / 60.0), range_hz=range_hz)
+
+
+def _estimated_speed(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry | None) -> Speed:
+    """``--rpm auto``: the speed read from the shaft-harmonic comb (or from behind a comb of the
+    bearing's own), doubted when too few of its harmonics stand out."""
+    orders: tuple[float, ...] = ()
+    if geometry is not None:
+        bearing = fault_orders(geometry)
+        orders = (bearing.bpfo, bearing.bpfi, bearing.two_bsf)
+    found = estimate_shaft_speed(signal, fs_hz, orders)
+    shaft, seen, total = found.shaft_hz, int(np.sum(found.lines_db >= SHAFT_LINE_DB)), len(found.lines_db)
+    source = (f"estimated from the signal ({shaft * 60:.0f} rpm; {seen} of {total} shaft harmonics "
+              f"{SHAFT_LINE_DB:.0f} dB over the background)")
+    if found.behind_comb_order is not None:
+        source += (f", behind a stronger comb at {found.behind_comb_order:.2f} orders, the "
+                   "bearing's own")
+    doubt = None
+    if seen < MIN_SHAFT_LINES:
+        doubt = (f"the shaft speed could not be read from the signal (only {seen} of {total} "
+                 f"harmonics of {shaft * 60:.0f} rpm stand out); give --rpm")
+    return Speed(shaft, source, doubt)
 
 
 def _speed_hint(signal: np.ndarray, fs_hz: float, given_hz: float) -> str | None:

@@ -9,11 +9,14 @@ from ballpass.diagnose.shaft_speed import (
     SHAFT_HARMONICS,
     SHAFT_LINE_DB,
     estimate_shaft_hz,
+    estimate_shaft_speed,
     refine_shaft_hz,
     shaft_line_prominence_db,
 )
+from ballpass.diagnose.speed_source import resolve_speed
 from ballpass.errors import InputError
 from ballpass.simulate.catalogue import bearing_by_name
+from ballpass.simulate.kinematics import fault_orders
 
 FS = 9000.0
 GEOMETRY = bearing_by_name("6205")
@@ -78,3 +81,44 @@ def test_bad_search_ranges_are_refused():
         estimate_shaft_hz(x[:900], FS, 5.0)
     with pytest.raises(InputError, match="positive"):
         refine_shaft_hz(x, FS, -3.0)
+
+
+def _ball_pass_comb(x, shaft_hz, level=3.0):
+    """``x`` plus a strong comb at the 6205's BPFO, 2 % under kinematics (the varying-compliance
+    vibration of a sound bearing, or an outer fault's lines in the raw spectrum)."""
+    bpfo_hz = fault_orders(GEOMETRY).bpfo * shaft_hz * 0.98
+    t = np.arange(len(x)) / FS
+    return x + level * sum(np.sin(2 * np.pi * k * bpfo_hz * t + k) for k in range(1, 11)), bpfo_hz
+
+
+def test_a_ball_pass_comb_is_not_taken_for_the_shaft_when_the_shaft_shows():
+    shaft_hz = 14.2
+    x, bpfo_hz = _ball_pass_comb(_record(shaft_hz, levels=(1.0, 0.8, 0.6, 0.5, 0.4), seed=7), shaft_hz)
+    assert estimate_shaft_hz(x, FS) == pytest.approx(bpfo_hz, rel=0.01)     # the trap
+    orders = fault_orders(GEOMETRY)
+    found = estimate_shaft_speed(x, FS, (orders.bpfo, orders.bpfi, orders.two_bsf))
+    assert found.shaft_hz == pytest.approx(shaft_hz, rel=0.01)
+    assert found.behind_comb_order == orders.bpfo
+    assert (found.lines_db >= SHAFT_LINE_DB).sum() >= MIN_SHAFT_LINES
+    assert estimate_shaft_speed(x, FS).shaft_hz == pytest.approx(bpfo_hz, rel=0.01)   # no bearing given
+
+
+def test_a_shaft_comb_stays_where_it_is_when_no_shaft_stands_behind_it():
+    shaft_hz = 29.4
+    x = _record(shaft_hz, seed=3)
+    orders = fault_orders(GEOMETRY)
+    found = estimate_shaft_speed(x, FS, (orders.bpfo, orders.bpfi, orders.two_bsf))
+    assert found.shaft_hz == pytest.approx(shaft_hz, rel=0.01)
+    assert found.behind_comb_order is None
+    # a ball-pass comb alone (no shaft lines) is still read as the shaft: nothing shows it is not
+    comb_only, bpfo_hz = _ball_pass_comb(np.random.default_rng(8).standard_normal(len(x)), 14.2)
+    assert estimate_shaft_speed(comb_only, FS, (orders.bpfo,)).shaft_hz == pytest.approx(bpfo_hz, rel=0.01)
+
+
+def test_rpm_auto_reports_a_shaft_found_behind_the_bearing_comb():
+    shaft_hz = 14.2
+    x, _ = _ball_pass_comb(_record(shaft_hz, levels=(1.0, 0.8, 0.6, 0.5, 0.4), seed=7), shaft_hz)
+    speed = resolve_speed(x, FS, "auto", geometry=GEOMETRY)
+    assert speed.shaft_hz == pytest.approx(shaft_hz, rel=0.01)
+    assert speed.doubt is None
+    assert f"{fault_orders(GEOMETRY).bpfo:.2f} orders, the bearing's own" in speed.source
