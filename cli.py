@@ -8,6 +8,7 @@ line on stderr and exit code 2.
 from __future__ import annotations
 
 import argparse
+import glob
 import json
 import math
 import os
@@ -272,6 +273,7 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
     if args.ppr != 1 and args.tacho is None:
         raise InputError("--ppr counts tacho pulses per revolution; give it with --tacho COLUMN")
     every_column = str(args.column).strip().lower() == ALL_COLUMNS
+    args.files = _expand_patterns(args.files)
     if args.plot and (len(args.files) > 1 or every_column):
         raise InputError("--plot takes one recording at a time")
     if args.plot:
@@ -314,6 +316,22 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
 
             plot_diagnosis(result, args.plot)
     return EXIT_BAD_INPUT if failed else EXIT_OK
+
+
+def _expand_patterns(paths: Sequence[Path]) -> list[Path]:
+    """``paths`` with each that names no file but holds a wildcard (``*``, ``?``, ``[``) replaced
+    by the files it matches, sorted, for shells that do not expand them (Windows ``cmd``);
+    InputError if such a pattern matches nothing."""
+    out: list[Path] = []
+    for path in paths:
+        if path.exists() or not any(c in str(path) for c in "*?["):
+            out.append(path)
+            continue
+        matches = sorted(Path(p) for p in glob.glob(str(path), recursive=True) if Path(p).is_file())
+        if not matches:
+            raise InputError(f"{path} matches no file; check the pattern and folder")
+        out += matches
+    return out
 
 
 class DiagnosisTask(NamedTuple):

@@ -251,6 +251,20 @@ def test_brief_gives_one_line_per_file_that_agrees_with_the_json(outer_csv, smal
     assert "OUTER-RACE DEFECT" in lines[0]
 
 
+def test_a_wildcard_the_shell_left_is_expanded_in_order(small_model_file, tmp_path, capsys):
+    # Windows' cmd passes "*.npy" as it is: diagnose expands it itself, sorted.
+    for name, seed in (("b.npy", 4), ("a.npy", 5)):
+        np.save(tmp_path / name, _signal("healthy", seed=seed))
+    (tmp_path / "notes.txt").write_text("not a recording")
+    common = ["--model", str(small_model_file), "--fs", str(FS), "--bearing", "6205", "--rpm", "1797"]
+    assert diagnose_main([str(tmp_path / "*.npy"), *common, "--brief"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert [line.split(": ")[0] for line in lines] == [str(tmp_path / "a.npy"), str(tmp_path / "b.npy")]
+    assert diagnose_main([str(tmp_path / "*.wav"), *common]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "matches no file" in err and len(err.splitlines()) == 1
+
+
 def test_brief_and_json_exclude_each_other(outer_csv, small_model_file, capsys):
     assert diagnose_main([str(outer_csv), "--model", str(small_model_file), "--json", "--brief"]) == 2
     assert "not allowed" in capsys.readouterr().err
