@@ -291,13 +291,23 @@ def _read_wav(path: Path, column: str | int | None, max_samples: int) -> FileSig
         raise InputError(f"{path} holds no samples; give the recording")
     signal, channel, notes, channels = _pick_channel(path, data, column, max_samples, frames=True)
     if data.dtype.kind in "iu":
-        bits = 8 * data.dtype.itemsize
+        bits = 8 * data.dtype.itemsize   # 24-bit samples come left-justified in 32 bits
         offset = 2.0 ** (bits - 1) if data.dtype.kind == "u" else 0.0
         signal = (signal - offset) / 2.0 ** (bits - 1)
-        notes.append(f"{bits}-bit PCM scaled to full scale = 1 (relative units)")
+        notes.append(f"{_wav_sample_bits(path) or bits}-bit PCM scaled to full scale = 1 (relative units)")
     _refuse_nonfinite(path, signal)
     notes.append(f"fs {fs} Hz from the WAV header")
     return FileSignal(signal, channel, float(fs), tuple(notes), channels)
+
+
+def _wav_sample_bits(path: Path) -> int | None:
+    """Bits per sample that the WAV header's ``fmt`` chunk states (None if not found)."""
+    with path.open("rb") as f:
+        head = f.read(4096)
+    at = head.find(b"fmt ", 12)
+    if at < 0 or len(head) < at + 24:
+        return None
+    return int.from_bytes(head[at + 22:at + 24], "little")
 
 
 def _read_mat(path: Path, column: str | int | None, max_samples: int) -> FileSignal:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import os
 import time
+import wave
 from pathlib import Path
 
 import numpy as np
@@ -504,6 +505,19 @@ def test_wav_scaled_to_full_scale_with_header_rate(tmp_path, dtype, full_scale, 
     right = read_recording(tmp_path / "a.wav", column=1, fs_hz=44100)
     np.testing.assert_array_equal(right.signal, (raw[:, 1].astype(np.float64) - offset) / full_scale)
     refused(tmp_path / "a.wav", "2 channel", column=2)
+
+
+def test_24_bit_wav_is_named_and_scaled_to_full_scale(tmp_path):
+    samples = RNG.integers(-2**23, 2**23, 3000)
+    with wave.open(str(tmp_path / "s24.wav"), "wb") as out:
+        out.setnchannels(1)
+        out.setsampwidth(3)
+        out.setframerate(25600)
+        out.writeframes(b"".join(int(v).to_bytes(3, "little", signed=True) for v in samples))
+    rec = read_recording(tmp_path / "s24.wav")
+    np.testing.assert_allclose(rec.signal, samples / 2.0**23)
+    assert rec.fs_hz == 25600
+    assert any(note.startswith("24-bit PCM") for note in rec.notes)
 
 
 def test_wav_refusals(tmp_path):
