@@ -59,6 +59,7 @@ from .speed_source import (
 from .verdict import UNCERTAIN, Diagnosis, LineEvidence
 from .verdict_checks import (
     FAMILY_OF_FAULT,
+    lines_read_from,
     weigh_baseline,
     weigh_electrical,
     weigh_evidence,
@@ -165,6 +166,9 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         if "note" in baseline_info:
             reasons.append(baseline_info["note"])
     size, interval, skill = _size_estimate(model, features, call.fault_type)
+    read_from = verdict if verdict in FAMILY_OF_FAULT else None
+    if read_from:
+        lines = lines_read_from(read_from, ev)
     return Diagnosis(
         source=source, verdict=verdict, fault_type=call.fault_type, probability=call.probability,
         probabilities=call.probabilities,
@@ -175,7 +179,7 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         notes=[*(notes or []), *([speed.hint] if speed.hint else []),
                *([tracking_note] if tracking_note else []), *scale_note,
                *_bandwidth_note(fs_hz, scale, call.fault_type)],
-        baseline=baseline_info, envelope=ev, size_skill=skill, time_scale=scale,
+        baseline=baseline_info, envelope=ev, evidence_read_from=read_from, size_skill=skill, time_scale=scale,
         speed_range_rpm=None if speed.range_hz is None else (speed.range_hz[0] * 60.0,
                                                              speed.range_hz[1] * 60.0),
     )

@@ -24,17 +24,20 @@ class LineEvidence:
         The family's fundamental at the analysed shaft speed, Hz.
     harmonics_db : tuple of float
         Prominence of harmonics k = 1.. over the local envelope-spectrum background, dB.
-    prominence_db : float
-        The family's summary prominence (mean over its clean harmonics), dB.
+    prominence_db : float or None
+        The family's summary prominence (mean over its clean harmonics), dB; None when none is
+        clean.
     clean : tuple of bool
-        Which harmonics are clean (off the shaft orders and the stronger families' lines), those
-        ``prominence_db`` averages; empty: not known (all shown as counted).
+        Which harmonics are clean, those ``prominence_db`` averages: off the shaft orders and
+        the stronger families' lines, or, read from a fault call, off the shaft orders and (for
+        the other families) the called family's lines and sidebands; empty: not known (all
+        shown as counted).
     """
 
     family: str
     fundamental_hz: float
     harmonics_db: tuple[float, ...]
-    prominence_db: float
+    prominence_db: float | None
     clean: tuple[bool, ...] = ()
 
 
@@ -70,6 +73,9 @@ class Diagnosis:
     time_scale: float = 1.0
     """Factor the recording's time axis was scaled by for the analysis (1: as recorded; see
     :mod:`~ballpass.diagnose.speed_scaling`)."""
+    evidence_read_from: str | None = None
+    """The fault call whose lines and sidebands explain the other families' in ``evidence``;
+    None: each family read against the shaft orders and the stronger families' lines."""
     envelope: Any = field(default=None, repr=False, compare=False)
     """The :class:`~ballpass.diagnose.features.EnvelopeEvidence` behind ``evidence`` (for plots;
     not part of :meth:`to_dict`)."""
@@ -107,11 +113,21 @@ class Diagnosis:
     def to_line(self) -> str:
         """One line for a table of many recordings: the verdict, each family's line level, the
         windows' agreement and how many warnings :meth:`to_text` would give."""
-        levels = ", ".join(f"{ev.family} {ev.prominence_db:+.1f}" for ev in self.evidence)
+        levels = ", ".join(f"{ev.family} {_db_text(ev.prominence_db)}" for ev in self.evidence)
         n_warnings = len(self.warnings)
         return (f"{self.source}: {self.headline(with_range=False)} | lines dB: {levels} | "
                 f"{self.window_agreement:.0%} of {self.n_windows} window(s) agree"
                 + (f" | {n_warnings} warning{'s' if n_warnings > 1 else ''}" if n_warnings else ""))
+
+    def _explained(self) -> str:
+        """What puts a harmonic in parentheses in :meth:`to_text`."""
+        if self.evidence_read_from is None:
+            return "on a shaft order or a stronger family's line"
+        if self.evidence_read_from == "ball":
+            return ("on a shaft order, or (other families) on the ball lines or cage sidebands; each "
+                    "ball harmonic at the higher of its line and cage sidebands")
+        return (f"on a shaft order, or (other families) on the {self.evidence_read_from} lines or "
+                "shaft sidebands")
 
     def to_text(self) -> str:
         """A few lines for a person: verdict, confidence, evidence, warnings."""
@@ -134,17 +150,22 @@ class Diagnosis:
             counted = ev.clean or (True,) * len(ev.harmonics_db)
             harmonics = " ".join(f"{h:+.1f}" if c else f"({h:+.1f})"
                                  for h, c in zip(ev.harmonics_db, counted, strict=True))
-            lines.append(f"    {ev.family:6s} {ev.fundamental_hz:8.2f} Hz: "
-                         f"{ev.prominence_db:+5.1f} dB  [{harmonics}]")
+            level = _db_text(ev.prominence_db) + ("" if ev.prominence_db is None else " dB")
+            lines.append(f"    {ev.family:6s} {ev.fundamental_hz:8.2f} Hz: {level:>8s}  [{harmonics}]")
         if any(not all(ev.clean) for ev in self.evidence):
-            lines.append("    (in parentheses: on a shaft order or a stronger family's line; not "
-                         "in the dB before the brackets)")
+            lines.append(f"    (in parentheses: {self._explained()}; the dB before the brackets leaves "
+                         "them out unless all are)")
         if self.baseline:
             lines.append(f"  baseline: {self.baseline.get('summary', '')}")
         lines.extend(f"  why: {r}" for r in self.reasons)
         lines.extend(f"  warning: {w}" for w in self.warnings)
         lines.extend(f"  note: {n}" for n in self.notes)
         return "\n".join(lines)
+
+
+def _db_text(db: float | None) -> str:
+    """A family's level for the report: signed dB, or "none" when no harmonic of it counts."""
+    return "none" if db is None else f"{db:+.1f}"
 
 
 def _rounded(value):

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from .electrical_lines import MIN_TONES, LineTones
-from .fault_bands import FAULT_CLASS, FAULT_FAMILIES, LINE_FAMILIES, sideband_orders, unexplained_harmonics
+from .fault_bands import FAULT_FAMILIES, LINE_FAMILIES, sideband_orders, unexplained_harmonics
 from .features import EnvelopeEvidence, FeatureOptions
 from .model import HEALTHY_IMPULSIVENESS_QUANTILE
 from .novelty import NOVEL_SHARE, Novelty
@@ -28,6 +28,8 @@ from .verdict import UNCERTAIN, LineEvidence
 
 FAMILY_OF_FAULT = {"outer": "bpfo", "inner": "bpfi", "ball": "two_bsf"}
 """The line family of each fault type."""
+_FAMILY_ROWS = {fault: FAULT_FAMILIES.index(family) for fault, family in FAMILY_OF_FAULT.items()}
+"""Each fault type's row in per-family arrays ordered as :data:`FAULT_FAMILIES`."""
 EVIDENCE_DB = DETECT_DB
 """Clean prominence (dB over the envelope background) a fault family must reach to count as
 evidence: the rule baseline's detection level, above the 99th percentile of noise."""
@@ -85,6 +87,36 @@ def own_line_levels(verdict: str, ev: EnvelopeEvidence) -> dict[str, float | Non
     other than the ``verdict`` family's, are not its lines or sidebands either (None: no such
     harmonic); "off" and "not" as in the model's clean harmonics (``clean_tolerance``). For a
     ball call, each of its harmonics counts at the higher of the line and its FTF sidebands."""
+    peaks, clear = _read_from(verdict, ev)
+    return {fault: _mean_over(peaks[f], clear[f]) for fault, f in _FAMILY_ROWS.items()}
+
+
+def lines_read_from(verdict: str, ev: EnvelopeEvidence) -> list[LineEvidence]:
+    """Each fault family's lines as the ``verdict`` fault call reads them, for the report: the
+    levels of :func:`own_line_levels`, the harmonics they average marked clean. Another family's
+    lines that the called one explains are no evidence against it. If every harmonic of the
+    called family sits on a shaft order, its level is the mean of them all, as
+    :func:`weigh_evidence` weighs it against the shaft orders beside them."""
+    peaks, clear = _read_from(verdict, ev)
+    lines = []
+    for fault, f in _FAMILY_ROWS.items():
+        level = _mean_over(peaks[f], clear[f])
+        if level is None and fault == verdict:
+            level = float(peaks[f].mean())
+        lines.append(LineEvidence(fault, ev.fault_hz[FAMILY_OF_FAULT[fault]],
+                                  tuple(float(h) for h in peaks[f]), level, tuple(bool(c) for c in clear[f])))
+    return lines
+
+
+def _mean_over(values: np.ndarray, counted: np.ndarray) -> float | None:
+    """Mean of ``values`` where ``counted`` (None if nowhere)."""
+    return float(values[counted].mean()) if counted.any() else None
+
+
+def _read_from(verdict: str, ev: EnvelopeEvidence) -> tuple[np.ndarray, np.ndarray]:
+    """Each fault family's harmonic peaks (dB, shape (3, K); for a ball call its own at the
+    higher of line and FTF sidebands) and which of them are clear of the shaft orders and, for
+    the other families, of the ``verdict`` family's lines and sidebands."""
     found = np.array([[ev.found_hz[family] / ev.shaft_hz for family in FAULT_FAMILIES]])
     orders = np.array([[ev.fault_hz[family] / ev.shaft_hz for family in LINE_FAMILIES]])
     peaks = np.array([ev.harmonics_db[family] for family in FAULT_FAMILIES])
@@ -93,8 +125,7 @@ def own_line_levels(verdict: str, ev: EnvelopeEvidence) -> dict[str, float | Non
         peaks[explaining] = np.maximum(peaks[explaining], ev.sidebands_db["two_bsf"])
     clear = unexplained_harmonics(found, sideband_orders(orders), explaining, peaks.shape[1],
                                   FeatureOptions().clean_tolerance)[0]
-    return {FAULT_CLASS[family]: float(peaks[f, clear[f]].mean()) if clear[f].any() else None
-            for f, family in enumerate(FAULT_FAMILIES)}
+    return peaks, clear
 
 
 def weigh_electrical(verdict: str, ev: EnvelopeEvidence, tones: LineTones | None) -> tuple[str, str | None]:

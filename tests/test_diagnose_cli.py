@@ -246,7 +246,8 @@ def test_brief_gives_one_line_per_file_that_agrees_with_the_json(outer_csv, smal
         assert line.startswith(f"{result['source']}: ")
         assert f"p = {result['probability']:.2f}" in line
         for ev in result["evidence"]:
-            assert f"{ev['family']} {ev['prominence_db']:+.1f}" in line
+            level = "none" if ev["prominence_db"] is None else f"{ev['prominence_db']:+.1f}"
+            assert f"{ev['family']} {level}" in line
         assert f"of {result['n_windows']} window(s) agree" in line
     assert "OUTER-RACE DEFECT" in lines[0]
 

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import collections
+import dataclasses
+import json
 import math
 import pickle
 
@@ -19,7 +21,7 @@ from ballpass.diagnose.novelty import NOVEL_SHARE
 from ballpass.diagnose.speed_source import speed_drift_warning
 from ballpass.diagnose.training import dataset_features, model_feature_columns, train_model
 from ballpass.diagnose.verdict import MIN_SIZE_SKILL, UNCERTAIN, LineEvidence
-from ballpass.diagnose.verdict_checks import weigh_evidence
+from ballpass.diagnose.verdict_checks import lines_read_from, own_line_levels, weigh_evidence
 from ballpass.errors import InputError
 from ballpass.simulate.catalogue import bearing_by_name
 from ballpass.simulate.records import RecordSpec, Resonance, synthesize
@@ -125,9 +127,12 @@ def test_clear_faults_are_diagnosed(small_model):
         result = diagnose_signal(signal, fs, geometry, model, rpm=1797.0)
         assert result.verdict == fault, result.to_text()
         assert result.size_mm is not None and result.size_interval_mm[0] <= result.size_mm
-        family = {"outer": "outer", "inner": "inner"}[fault]
-        strongest = max(result.evidence, key=lambda e: e.prominence_db)
-        assert strongest.family == family
+        # the evidence is read as the call reads it: no other family's lines that the called
+        # one does not explain stand higher (else the call would be uncertain)
+        assert result.evidence_read_from == fault
+        levels = {e.family: e.prominence_db for e in result.evidence}
+        own = levels.pop(fault)
+        assert all(db is None or db <= own for db in levels.values()), result.to_text()
 
 
 def test_the_evidence_says_which_harmonics_its_level_counts(small_model):
@@ -138,8 +143,12 @@ def test_the_evidence_says_which_harmonics_its_level_counts(small_model):
     text = result.to_text()
     for line in result.evidence:
         counted = np.array(line.clean)
-        assert counted.any() and len(counted) == len(line.harmonics_db)
-        assert line.prominence_db == pytest.approx(np.mean(np.array(line.harmonics_db)[counted]))
+        assert len(counted) == len(line.harmonics_db)
+        if line.prominence_db is None:      # another family whose every line the call explains
+            assert not counted.any() and line.family != result.verdict
+            continue
+        averaged = counted if counted.any() else np.ones_like(counted)
+        assert line.prominence_db == pytest.approx(np.mean(np.array(line.harmonics_db)[averaged]))
         shown = " ".join(f"{h:+.1f}" if c else f"({h:+.1f})"
                          for h, c in zip(line.harmonics_db, counted, strict=True))
         assert f"[{shown}]" in text
@@ -394,6 +403,25 @@ def test_an_inner_call_on_shaft_orders_is_weighed_against_the_orders_beyond_its_
     lines, ev = _evidence_on(found, levels, comb_db=10.0, orders_db=sidebands | beyond)
     verdict, reason = weigh_evidence("inner", lines, ev)
     assert verdict == UNCERTAIN and "(26.0 vs 27.0 dB)" in reason
+
+
+def test_a_fault_call_reads_the_evidence_as_it_weighs_it(small_model):
+    """The report shows the levels the checks compare: the 2 x BSF comb at BPFO + 1 order is the
+    outer lines' sideband series, so no ball level counts against the outer call; the outer
+    lines all sit on shaft orders and count all."""
+    _, ev = _evidence_on(ON_SHAFT_ORDERS, LINES_DB, comb_db=10.0)
+    read = {line.family: line for line in lines_read_from("outer", ev)}
+    assert read["outer"].prominence_db == pytest.approx(np.mean(LINES_DB["outer"]))
+    assert not any(read["outer"].clean)
+    assert read["ball"].prominence_db is None and not any(read["ball"].clean)
+    assert own_line_levels("outer", ev)["ball"] is None
+    signal, fs = _record("outer", seed=3)
+    result = diagnose_signal(signal, fs, bearing_by_name("6205"), small_model[0], rpm=1797.0)
+    shown = dataclasses.replace(result, evidence=list(read.values()), evidence_read_from="outer")
+    assert "ball none" in shown.to_line()
+    text = shown.to_text()
+    assert "Hz:     none  [" in text and "on the outer lines or shaft sidebands" in text
+    assert json.loads(json.dumps(shown.to_dict()))["evidence"][2]["prominence_db"] is None
 
 
 def test_a_fault_call_is_uncertain_when_another_family_stands_higher_unexplained():
