@@ -102,7 +102,7 @@ def lines_read_from(verdict: str, ev: EnvelopeEvidence) -> list[LineEvidence]:
     for fault, f in _FAMILY_ROWS.items():
         level = _mean_over(peaks[f], clear[f])
         if level is None and fault == verdict:
-            level = float(peaks[f].mean())
+            level = _against_shaft_comb(verdict, ev)[0]
         lines.append(LineEvidence(fault, ev.fault_hz[FAMILY_OF_FAULT[fault]],
                                   tuple(float(h) for h in peaks[f]), level, tuple(bool(c) for c in clear[f])))
     return lines
