@@ -253,9 +253,9 @@ def _add_simulate(sub) -> None:
 # ----------------------------------------------------------------------------- diagnose
 
 def _model_from_args(args: argparse.Namespace):
-    from .diagnose.model_store import load_default_model, load_model
+    from .diagnose.model_store import model_at
 
-    return load_model(args.model) if args.model else load_default_model()
+    return model_at(args.model)
 
 
 def _rpm_value(text: str) -> float | str:
@@ -280,8 +280,10 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
         check_new_file(args.plot, args.force)
     given = bearing_from_args(args) if args.bearing or args.geometry else None
     # a model file the user named is checked first; the shipped one (about 2 s to load) only
-    # once a recording passes the cheap checks
-    model = _model_from_args(args) if args.model else None
+    # once a recording passes the cheap checks, and only here if the recordings are diagnosed
+    # here (worker processes load it themselves, once each)
+    if args.model:
+        _model_from_args(args)
     several = len(args.files) > 1 or every_column
     planned: list[DiagnosisTask | InputError] = []     # in the order given: tasks, refusals
     for path in args.files:
@@ -292,12 +294,10 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
                 raise
             planned.append(exc)
     tasks = [t for t in planned if not isinstance(t, InputError)]
-    if tasks and model is None:
-        model = _model_from_args(args)
     options = {"fs_hz": args.fs, "baseline_path": args.baseline, "baseline_fs_hz": args.baseline_fs,
                "tacho": args.tacho, "pulses_per_rev": args.ppr, "speed_column": args.speed_column}
     results = iter(Parallel(n_jobs=args.jobs, return_as="generator")(
-        delayed(_diagnose_task)(model, task, options) for task in tasks))
+        delayed(_diagnose_task)(args.model, task, options) for task in tasks))
     failed = 0
     for entry in planned:
         if isinstance(entry, InputError):
@@ -362,13 +362,15 @@ def _diagnosis_tasks(path: Path, args: argparse.Namespace, given: BearingGeometr
     return [DiagnosisTask(path, column, geometry, rpm) for column in columns]
 
 
-def _diagnose_task(model, task: DiagnosisTask, options: dict):
-    """The diagnosis of ``task``, or the InputError refusing it (returned, so that one bad
-    recording among several does not stop a pool of workers)."""
+def _diagnose_task(model_path: Path | None, task: DiagnosisTask, options: dict):
+    """The diagnosis of ``task`` with the model at ``model_path`` (None: the shipped one), or the
+    InputError refusing it (returned, so that one bad recording among several does not stop a
+    pool of workers)."""
     from .diagnose.diagnosis import diagnose_file
+    from .diagnose.model_store import model_at
 
     try:
-        return diagnose_file(task.path, model, geometry=task.geometry, rpm=task.rpm,
+        return diagnose_file(task.path, model_at(model_path), geometry=task.geometry, rpm=task.rpm,
                              column=task.column, **options)
     except InputError as exc:
         return exc
@@ -475,10 +477,13 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     from .diagnose.diagnosis import diagnose_file
     from .diagnose.evaluate import evaluate_manifest, format_evaluation
 
-    model = _model_from_args(args)
+    _model_from_args(args)                   # a bad model file is refused before any work
+    model_path, rpm_auto = args.model, args.rpm_auto
 
-    def diagnose(path, *, rpm, **options):
-        return diagnose_file(path, model, rpm="auto" if args.rpm_auto else rpm, **options)
+    def diagnose(path, *, rpm, **options):   # worker processes load the model once each
+        from .diagnose.model_store import model_at
+
+        return diagnose_file(path, model_at(model_path), rpm="auto" if rpm_auto else rpm, **options)
 
     result = evaluate_manifest(args.manifest, diagnose, resample_hz=args.resample,
                                progress=not args.quiet, n_jobs=args.jobs)

@@ -75,6 +75,13 @@ def default_model_path() -> Path:
     return Path(str(resources.files("ballpass.diagnose") / "models" / f"default{MODEL_SUFFIX}"))
 
 
+@lru_cache(maxsize=4)
+def model_at(path: Path | None) -> BearingDiagnosisModel:
+    """The model at ``path`` (None: the shipped one), loaded once per process: worker processes
+    given the path load it once, instead of receiving it pickled with every task."""
+    return load_default_model() if path is None else load_model(path)
+
+
 @lru_cache(maxsize=1)
 def load_default_model() -> BearingDiagnosisModel:
     """The shipped model (trained on simulation only; ``ballpass train --default`` rebuilds it)."""
