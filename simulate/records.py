@@ -406,7 +406,7 @@ def _cage_order(spec: RecordSpec) -> float:
 
 
 def _structural_response(specs: Sequence[RecordSpec], model: str, factor: int, fs_hz: float, n: int,
-                         engine: Engine) -> tuple[np.ndarray, np.ndarray]:
+                         engine: Engine) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """What the housing passes on, each shape (N, n).
 
     Returns the bearing signal (model plus resonances, m/s^2), and the amplitude-modulated
