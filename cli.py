@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import glob
-import json
 import math
 import os
 import re
@@ -21,6 +20,7 @@ from typing import NamedTuple
 from . import __version__
 from .errors import InputError
 from .fileio import check_new_file
+from .jsontext import json_text
 from .simulate.catalogue import ALIASES, CATALOGUE, GEOMETRY_HELP, bearing_by_name, parse_geometry
 from .simulate.geometry import BearingGeometry
 from .simulate.kinematics import fault_frequencies
@@ -171,8 +171,8 @@ def _cmd_frequencies(args: argparse.Namespace) -> int:
     freqs = fault_frequencies(geometry, shaft_hz)
     orders = {k: v / shaft_hz for k, v in freqs.items()}
     if args.json:
-        print(json.dumps({"bearing": geometry.name, "rpm": args.rpm, "hz": freqs,
-                          "orders": orders}, indent=2))
+        print(json_text({"bearing": geometry.name, "rpm": args.rpm, "hz": freqs, "orders": orders},
+                        indent=2))
         return EXIT_OK
     print(f"{geometry.describe()} at {args.rpm:g} rpm")
     labels = {"shaft": "shaft", "ftf": "FTF (cage)", "bpfo": "BPFO", "bpfi": "BPFI",
@@ -312,7 +312,7 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
             continue
         if every_column:
             result.source = f"{entry.path} [{entry.column}]"
-        print(json.dumps(result.to_dict(), sort_keys=True) if args.json
+        print(json_text(result.to_dict(), sort_keys=True) if args.json
               else result.to_line() if args.brief else result.to_text(), flush=True)
         if plot:
             from .diagnose.diagnosis_plot import plot_diagnosis
@@ -510,7 +510,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     result = evaluate_manifest(args.manifest, diagnose, resample_hz=args.resample,
                                progress=not args.quiet, n_jobs=args.jobs)
     if args.json:
-        print(json.dumps(result.to_dict(), sort_keys=True, allow_nan=False))
+        print(json_text(result.to_dict(), sort_keys=True))
     else:
         print(format_evaluation(result))
     return EXIT_OK

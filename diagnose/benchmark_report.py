@@ -9,7 +9,6 @@ top-feature tables, the confusion matrices, accuracy against SNR, links to the f
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -19,6 +18,7 @@ import pandas as pd
 from ..datasets import load_dataset
 from ..errors import InputError
 from ..fileio import atomic_path
+from ..jsontext import json_text
 from . import report_plots
 from .benchmark import (
     CONDITION_VARIABLES,
@@ -31,21 +31,6 @@ from .benchmark import (
     gain_free,
 )
 from .fault_bands import FAULT_CLASS, FAULT_FAMILIES
-
-
-def _json_ready(value):
-    """``value`` with NumPy scalars made plain and non-finite numbers made None, recursively."""
-    if isinstance(value, dict):
-        return {str(k): _json_ready(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_json_ready(v) for v in value]
-    if isinstance(value, bool | np.bool_):
-        return bool(value)
-    if isinstance(value, int | np.integer):
-        return int(value)
-    if isinstance(value, float | np.floating):
-        return float(value) if math.isfinite(value) else None
-    return value
 
 
 def _percent(value: float) -> str:
@@ -272,7 +257,7 @@ def write_report(bench: Benchmark, out: str | Path, data: str = "") -> list[Path
     for key, fig in figures.items():
         report_plots.save_figure(fig, out / FIGURES[key])
         written.append(out / FIGURES[key])
-    _write_text(json.dumps(_json_ready(bench.summary()), indent=2, allow_nan=False) + "\n",
+    _write_text(json_text(bench.summary(), indent=2) + "\n",
                 out / "summary.json")
     _write_text(report_markdown(bench, data), out / "report.md")
     return [*written, out / "summary.json", out / "report.md"]

@@ -399,17 +399,15 @@ def _order_tracked(rec, path: Path, fs_hz: float | None, channel: _SpeedChannel,
 
 
 def sidecar_metadata(path: Path) -> dict:
-    """The JSON ``ballpass simulate`` writes beside its CSV (geometry, shaft speed), if any."""
-    import json
+    """The JSON ``ballpass simulate`` writes beside its recording (geometry, shaft speed), if it
+    describes a file of this one's type (``x.json`` of ``x.csv`` says nothing of ``x.npy``)."""
+    from ..simulate.export import read_sidecar
 
     sidecar = path.with_suffix(".json")
     if path.suffix == ".json" or not sidecar.is_file():
         return {}
-    try:
-        meta = json.loads(sidecar.read_text())
-    except (OSError, ValueError):
-        return {}
-    return meta if isinstance(meta, dict) and "ballpass_version" in meta else {}
+    meta = read_sidecar(sidecar)
+    return meta if Path(str(meta.get("data_file", ""))).suffix == path.suffix else {}
 
 
 def geometry_from_metadata(meta: dict) -> BearingGeometry | None:

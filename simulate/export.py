@@ -13,6 +13,7 @@ from scipy.io import wavfile
 from .. import __version__
 from ..errors import InputError
 from ..fileio import atomic_path, check_new_file
+from ..jsontext import json_text
 from .dynamics import BearingCase, Defect
 from .geometry import BearingGeometry
 from .integrator import DEFAULT_TRANSIENT_S, simulate
@@ -177,11 +178,32 @@ def plot_signal(path: Path, time_s: np.ndarray, signal: np.ndarray, unit: str,
     plt.close(fig)
 
 
+def read_sidecar(sidecar: Path) -> dict:
+    """The parameters in a JSON that ``ballpass simulate`` wrote; {} for any other file."""
+    try:
+        meta = json.loads(sidecar.read_text())
+    except (OSError, ValueError):
+        return {}
+    return meta if isinstance(meta, dict) and "ballpass_version" in meta else {}
+
+
+def check_sidecar_owner(sidecar: Path, out: Path, force: bool) -> None:
+    """Refuse, unless ``force``, to replace a JSON that describes another file than ``out``
+    (``x.json`` of ``x.csv`` when writing ``x.npy``)."""
+    if force or not sidecar.is_file():
+        return
+    owner = read_sidecar(sidecar).get("data_file")
+    if isinstance(owner, str) and owner != out.name:
+        raise InputError(f"{sidecar} holds the parameters of {owner}; choose another --out name, "
+                         f"or add --force to replace them (then {owner} loses them)")
+
+
 def write_simulation(args: argparse.Namespace, geometry: BearingGeometry) -> int:
     """Run ``ballpass simulate``: simulate, write CSV + JSON (+ PNG), print a summary."""
     out: Path = args.out
     check_record_suffix(out)
     sidecar = out.with_suffix(".json")
+    check_sidecar_owner(sidecar, out, args.force)
     for path in [out, sidecar] + ([args.plot] if args.plot else []):
         check_new_file(path, args.force)
     case = case_from_args(args, geometry)
@@ -196,9 +218,9 @@ def write_simulation(args: argparse.Namespace, geometry: BearingGeometry) -> int
         extra = {"model": "2dof", "engine": sim.engine}
     time_s = DEFAULT_TRANSIENT_S + np.arange(len(signal)) / args.fs
     write_record(out, time_s, signal, UNIT_COLUMNS[unit], args.fs)
-    meta = {**describe_case(case, args.fs, len(signal)), **extra, "units": unit}
+    meta = {"data_file": out.name, **describe_case(case, args.fs, len(signal)), **extra, "units": unit}
     with atomic_path(sidecar) as tmp:
-        tmp.write_text(json.dumps(meta, indent=2, default=str) + "\n")
+        tmp.write_text(json_text(meta, indent=2, default=str) + "\n")
     if args.plot:
         plot_signal(args.plot, time_s, signal, unit, case)
     freqs = meta["fault_frequencies_hz"]

@@ -69,6 +69,40 @@ def test_simulate_writes_csv_json_and_refuses_overwrite(tmp_path):
     assert out.read_bytes() != before
 
 
+def _strict_json(text: str):
+    def refuse(constant):
+        raise ValueError(f"{constant} is not JSON")
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_simulate_json_is_strict_and_names_its_recording(tmp_path):
+    """The realistic record's parameters hold missing values and unbounded ranges; they are null in
+    the JSON, which any JSON reader parses, and the JSON names the file it describes."""
+    out = tmp_path / "r.csv"
+    assert main(["simulate", "--fault", "inner", "--realistic", "--model", "impulse", "--duration", "0.2",
+                 "--out", str(out)]) == 0
+    meta = _strict_json(out.with_suffix(".json").read_text())
+    assert meta["data_file"] == "r.csv"
+    assert None in meta["record"].values()
+
+
+def test_simulate_keeps_the_json_of_another_recording(tmp_path):
+    """x.npy's JSON would replace x.csv's: refused without --force, naming x.csv; with it, x.csv's
+    bearing and speed are no longer read from a JSON that describes x.npy."""
+    from ballpass.diagnose.diagnosis import sidecar_metadata
+
+    first, second = tmp_path / "x.csv", tmp_path / "x.npy"
+    base = ["simulate", "--duration", "0.2", "--fault", "outer"]
+    assert main([*base, "--out", str(first)]) == 0
+    assert sidecar_metadata(first)["data_file"] == "x.csv"
+    result = run(*base, "--rpm", "900", "--out", str(second))
+    assert result.returncode == 2 and "holds the parameters of x.csv" in result.stderr
+    assert not second.exists()
+    assert main([*base, "--rpm", "900", "--out", str(second), "--force"]) == 0
+    assert sidecar_metadata(second)["shaft_hz"] == pytest.approx(15.0)
+    assert sidecar_metadata(first) == {}
+
+
 def test_simulate_geometric_depth_is_recorded(tmp_path):
     out = tmp_path / "g.csv"
     assert main(["simulate", "--fault", "inner", "--size", "0.5", "--depth-model", "geometric",
