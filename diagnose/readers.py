@@ -24,7 +24,7 @@ import scipy.io
 from scipy.io import wavfile
 
 from ..errors import InputError
-from .text_tables import FileSignal, read_text_table
+from .text_tables import FileSignal, looks_like_time, read_text_table
 
 MAX_SAMPLES = 20_000_000
 """Default largest signal accepted (160 MB of float64: over 6 min at 51.2 kHz)."""
@@ -213,17 +213,24 @@ def _pick_channel(path: Path, array: np.ndarray, column: str | int | None, max_s
     if array.shape[sample_axis] > max_samples:
         raise InputError(f"{path} holds {array.shape[sample_axis]} samples, above the limit of "
                          f"{max_samples}; cut a shorter record")
-    index, notes = 0, []
+    index, notes, time_fs_hz = 0, [], None
     if column is not None:
         index = _channel_index(column)
         if index is None or index >= n_channels:
             raise InputError(f"{path} has {n_channels} channel(s) (shape {array.shape}): no channel "
                              f"{column!r}; give --column as a number from 0 to {n_channels - 1}")
     elif n_channels > 1:
-        notes.append(f"{n_channels} channels (shape {array.shape}): read channel 0; choose another with "
-                     "--column")
+        first = np.asarray(np.take(array, 0, axis=1 - sample_axis), dtype=np.float64)
+        if not frames and looks_like_time(first):
+            index, time_fs_hz = 1, (first.size - 1) / (first[-1] - first[0])
+            notes.append(f"channel 0 rises evenly: read as time in seconds (fs {time_fs_hz:.6g} Hz), and "
+                         f"channel 1 of {n_channels} (shape {array.shape}); choose another with --column")
+        else:
+            notes.append(f"{n_channels} channels (shape {array.shape}): read channel 0; choose another with "
+                         "--column")
     channel = array if array.ndim == 1 else np.take(array, index, axis=1 - sample_axis)
-    return np.array(channel, dtype=np.float64), str(index), notes, tuple(map(str, range(n_channels)))
+    channels = tuple(map(str, range(n_channels)))
+    return np.array(channel, dtype=np.float64), str(index), notes, channels, time_fs_hz
 
 
 def _channel_index(column: str | int) -> int | None:
@@ -266,9 +273,9 @@ def _read_npy(path: Path, column: str | int | None, max_samples: int) -> FileSig
         raise InputError(f"{path} holds {problem}")
     if array.size == 0:
         raise InputError(f"{path} holds an empty array (shape {array.shape}); save the recorded samples")
-    signal, channel, notes, channels = _pick_channel(path, array, column, max_samples)
+    signal, channel, notes, channels, time_fs_hz = _pick_channel(path, array, column, max_samples)
     _refuse_nonfinite(path, signal)
-    return FileSignal(signal, channel, None, tuple(notes), channels)
+    return FileSignal(signal, channel, time_fs_hz, tuple(notes), channels)
 
 
 def _read_wav(path: Path, column: str | int | None, max_samples: int) -> FileSignal:
@@ -289,7 +296,7 @@ def _read_wav(path: Path, column: str | int | None, max_samples: int) -> FileSig
         raise InputError(f"{path} is not a readable WAV file ({exc}); export it again as PCM WAV") from None
     if data.size == 0:
         raise InputError(f"{path} holds no samples; give the recording")
-    signal, channel, notes, channels = _pick_channel(path, data, column, max_samples, frames=True)
+    signal, channel, notes, channels, _ = _pick_channel(path, data, column, max_samples, frames=True)
     if data.dtype.kind in "iu":
         bits = 8 * data.dtype.itemsize   # 24-bit samples come left-justified in 32 bits
         offset = 2.0 ** (bits - 1) if data.dtype.kind == "u" else 0.0
@@ -332,10 +339,10 @@ def _read_mat(path: Path, column: str | int | None, max_samples: int) -> FileSig
         raise InputError(f"{path}: {name} holds {max(shape)} samples, above the limit of {max_samples}; "
                          "cut a shorter record")
     array = load(path, name)
-    signal, index, channel_notes, _ = _pick_channel(path, array, channel, max_samples)
+    signal, index, channel_notes, _, time_fs_hz = _pick_channel(path, array, channel, max_samples)
     _refuse_nonfinite(path, signal)
     notes += channel_notes
-    fs_hz = _mat_fs(path, entries, load, notes)
+    fs_hz = _mat_fs(path, entries, load, notes) or time_fs_hz
     speed = _mat_scalar(path, entries, load, lambda name: name.lower().endswith("rpm"))
     label = name if np.squeeze(array).ndim == 1 else f"{name}:{index}"
     channels = tuple(f"{var}:{i}" if min(shape) > 1 else var

@@ -1,7 +1,7 @@
 """Is a signal fit for bearing diagnosis? Refuse the unusable, warn about the doubtful.
 
 :func:`check_signal` raises :class:`~ballpass.errors.InputError` for a signal no analysis can use
-(no or absurd sampling rate, constant, shorter than the frequency resolution needs) and returns
+(no or absurd sampling rate, constant or monotonic, shorter than the frequency resolution needs) and returns
 warnings for one that can be analysed but less reliably (clipped, coarsely quantised, large DC
 offset).
 """
@@ -64,7 +64,8 @@ def check_signal(signal, fs_hz: float | None, *, min_duration_s: float | None = 
     ------
     InputError
         No sampling rate, a non-positive or non-finite one, one below ``min_fs_hz``; a signal that
-        is not 1-D, not finite, constant, too short, or of a magnitude outside :data:`VALUE_RANGE`.
+        is not 1-D, not finite, constant, monotonic (a time column), too short, or of a magnitude
+        outside :data:`VALUE_RANGE`.
     """
     x = np.asarray(signal, dtype=np.float64)
     if fs_hz is None:
@@ -90,6 +91,10 @@ def check_signal(signal, fs_hz: float | None, *, min_duration_s: float | None = 
     if low == high:
         raise InputError(f"the signal is constant (every sample is {low:g}); check the sensor and that "
                          "--column names the accelerometer")
+    steps = np.diff(x)
+    if np.all(steps >= 0) or np.all(steps <= 0):
+        raise InputError(f"the signal {'rises' if high == x[-1] else 'falls'} at every sample, like a time "
+                         "or index column, not a vibration; check that --column names the accelerometer")
     warnings = []
     clipped = _clipped_sides(x, low, high)
     if clipped:

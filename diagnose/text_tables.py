@@ -329,7 +329,7 @@ def _column_roles(layout: _Layout, numeric: list[int], names: list[str], chosen:
         return None, 1.0, index_cols, notes
     time_col = next((j for j in rest if layout.names and _is_time_name(layout.names[j])), None)
     first = next(j for j in numeric if j not in index_cols)
-    by_value = time_col is None and first in rest and _looks_like_time(_sample_column(layout, first))
+    by_value = time_col is None and first in rest and looks_like_time(_sample_column(layout, first))
     if by_value:
         time_col = first
     if time_col is None:
@@ -348,7 +348,7 @@ def _is_time_name(name: str) -> bool:
     return base in _TIME_WORDS
 
 
-def _looks_like_time(values: np.ndarray) -> bool:
+def looks_like_time(values: np.ndarray) -> bool:
     """Strictly increasing and on a uniform grid to within half a step over the sniffed rows."""
     if values.size < 10 or not np.all(np.isfinite(values)):
         return False

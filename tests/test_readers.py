@@ -369,6 +369,22 @@ def test_npy_2d_channels_along_the_short_axis(tmp_path):
     np.testing.assert_array_equal(read_recording(tmp_path / "single.npy").signal, data[:, 0])
 
 
+def test_a_time_channel_gives_the_rate_and_the_next_channel_is_read(tmp_path):
+    """[time, signal] saved as one matrix (.npy, .mat): the evenly rising channel is time."""
+    signal = RNG.standard_normal(3000)
+    table = np.stack([0.5 + np.arange(3000) / 20480.0, signal], axis=1)
+    np.save(tmp_path / "ts.npy", table)
+    scipy.io.savemat(tmp_path / "ts.mat", {"data": table.T})
+    for name in ("ts.npy", "ts.mat"):
+        rec = read_recording(tmp_path / name)
+        np.testing.assert_array_equal(rec.signal, signal)
+        assert rec.fs_hz == pytest.approx(20480.0, rel=1e-9)
+        assert any("rises evenly: read as time" in note for note in rec.notes)
+        np.testing.assert_array_equal(read_recording(tmp_path / name, column=1).signal, signal)
+    np.save(tmp_path / "given.npy", table)
+    assert read_recording(tmp_path / "given.npy", fs_hz=20480.0).fs_hz == 20480.0
+
+
 @pytest.mark.parametrize(("array", "match"), [
     (np.array([1.0, "a"], dtype=object), "never unpickled"),
     (np.zeros(5, dtype=[("t", "f8"), ("a", "f8")]), "structured"),

@@ -45,6 +45,15 @@ def test_constant_signal_is_refused():
         check_signal(np.full(5000, 2.5), FS)
 
 
+@pytest.mark.parametrize("ramp", [np.arange(5000) / FS, -np.arange(5000.0), np.floor(np.arange(5000) / 7)])
+def test_a_time_or_index_column_is_refused(ramp):
+    """A ramp (rising or falling, or a staircase of repeated values) is no vibration."""
+    with pytest.raises(InputError, match=r"(rises|falls) at every sample.*--column"):
+        check_signal(ramp, FS)
+    noisy = ramp + 1e-3 * np.ptp(ramp) * np.random.default_rng(0).standard_normal(ramp.size)
+    assert check_signal(noisy, FS) == []           # a drift under a vibration is analysed
+
+
 def test_too_short_says_how_long_is_needed():
     x = np.random.default_rng(0).standard_normal(6000)       # 0.5 s
     with pytest.raises(InputError, match=r"needs at least 12000 \(1 s\)"):
