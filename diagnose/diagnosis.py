@@ -32,6 +32,7 @@ from scipy.signal import resample_poly
 
 from ..errors import InputError
 from ..simulate.geometry import BearingGeometry
+from .band_tones import dominant_tones, without_tones
 from .electrical_lines import line_frequency_tones
 from .features import envelope_evidence, extract_features
 from .looseness import looseness_warning
@@ -65,6 +66,7 @@ from .verdict_checks import (
     weigh_electrical,
     weigh_evidence,
     weigh_impulsiveness,
+    weigh_tones,
 )
 
 MIN_WINDOW_AGREEMENT = 2 / 3
@@ -140,7 +142,8 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     warnings += [knocking] if knocking else []
     head = signal[:round(EVIDENCE_MAX_S * fs_hz)]       # its first EVIDENCE_MAX_S seconds
     verdict, reasons = _checked_verdict(call.verdict, ev, lines, head, fs_hz, features,
-                                        model.healthy_peak_sk_)
+                                        model.healthy_peak_sk_,
+                                        lambda x: _evidence(x, fs_read, shaft_read, geometry, scale))
     on_shaft_comb = shaft_comb_warning(verdict, ev)
     warnings += [on_shaft_comb] if on_shaft_comb else []
     reasons = [*call.reasons, *reasons]
@@ -224,13 +227,17 @@ def _model_call(model: BearingDiagnosisModel, features, speed_doubt: str | None)
 
 
 def _checked_verdict(verdict: str, ev, lines: list[LineEvidence], head: np.ndarray, fs_hz: float,
-                     features, healthy_peak_sk: float) -> tuple[str, list[str]]:
-    """A confident call weighed in turn against the envelope lines, the line-frequency tones of
+                     features, healthy_peak_sk: float, evidence_of) -> tuple[str, list[str]]:
+    """A confident call weighed in turn against the envelope lines, those left without the
+    dominant tones of the band (``evidence_of`` reads a signal's), the line-frequency tones of
     the recording's ``head`` (at ``fs_hz``) and the windows' impulsiveness; the first check that
     finds it unsupported makes it uncertain and gives the reason."""
+    band = tuple(ev.band.band_hz[0])
     checks = (
         lambda v: weigh_evidence(v, lines, ev),
-        lambda v: weigh_electrical(v, ev, line_frequency_tones(head, fs_hz, tuple(ev.band.band_hz[0]))),
+        lambda v: weigh_tones(v, ev, lambda comb_hz: dominant_tones(head, fs_hz, band, comb_hz),
+                              lambda tones: evidence_of(without_tones(head, fs_hz, tones))),
+        lambda v: weigh_electrical(v, ev, line_frequency_tones(head, fs_hz, band)),
         lambda v: weigh_impulsiveness(v, float(np.median(features[IMPULSIVENESS_COLUMN])),
                                       healthy_peak_sk),
     )

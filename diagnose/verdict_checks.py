@@ -8,6 +8,9 @@
 - :func:`weigh_electrical`: a fault's lines must not sit on the multiples of a line frequency
   whose harmonics stand as tones in the demodulation band: their beats alone make such lines
   (:mod:`~ballpass.diagnose.electrical_lines`).
+- :func:`weigh_tones`: a fault's lines must still stand when the dominant steady tones of the
+  demodulation band are removed: a tone beats with every other line of the band
+  (:mod:`~ballpass.diagnose.band_tones`).
 - :func:`weigh_impulsiveness`: "healthy" must not be more impulsive than the model's simulated
   healthy machines.
 - :func:`weigh_baseline`: against a recording of the same machine when good, a fault must have
@@ -19,8 +22,11 @@ from a once-a-turn knock as well.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
+from .band_tones import Tone
 from .electrical_lines import MIN_TONES, LineTones
 from .fault_bands import FAULT_FAMILIES, LINE_FAMILIES, sideband_orders, unexplained_harmonics
 from .features import EnvelopeEvidence, FeatureOptions
@@ -151,6 +157,27 @@ def _read_from(verdict: str, ev: EnvelopeEvidence) -> tuple[np.ndarray, np.ndarr
     clear = unexplained_harmonics(found, sideband_orders(orders), explaining, peaks.shape[1],
                                   FeatureOptions().clean_tolerance)[0]
     return peaks, clear
+
+
+def weigh_tones(verdict: str, ev: EnvelopeEvidence, find_tones: Callable[[float], list[Tone]],
+                evidence_without: Callable[[list[Tone]], tuple[EnvelopeEvidence, list[LineEvidence]]]
+                ) -> tuple[str, str | None]:
+    """A fault call checked against the dominant tones of its demodulation band that are not its
+    own comb (``find_tones(spacing_hz)``, given the called family's line frequency): the envelope
+    evidence of the recording without them (``evidence_without(tones)``) must still back it as
+    :func:`weigh_evidence` asks."""
+    if verdict not in FAMILY_OF_FAULT:
+        return verdict, None
+    tones = find_tones(ev.found_hz[FAMILY_OF_FAULT[verdict]])
+    if not tones:
+        return verdict, None
+    ev_without, lines_without = evidence_without(tones)
+    checked, reason = weigh_evidence(verdict, lines_without, ev_without)
+    if checked != UNCERTAIN:
+        return verdict, None
+    named = ", ".join(f"{t.freq_hz:.0f} Hz with {t.share:.0%} of its power" for t in tones)
+    return UNCERTAIN, (f"a steady tone in the demodulation band ({named}) beats with the machine's "
+                       f"other lines; without it, {reason}")
 
 
 def weigh_electrical(verdict: str, ev: EnvelopeEvidence, tones: LineTones | None) -> tuple[str, str | None]:
