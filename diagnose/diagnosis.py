@@ -8,9 +8,11 @@ the background. The call is reported as "uncertain" when
 
 - the shaft speed was to be read from the signal (``--rpm auto``) and its harmonics do not
   stand out (:data:`~ballpass.diagnose.shaft_speed.MIN_SHAFT_LINES`); or
-- the probability is below :data:`MIN_CONFIDENCE` or the model's ``uncertain_below_`` (set on
-  held-out simulated conditions), or fewer than two thirds of the windows agree; or
-- the envelope spectrum does not back it, its lines sit on the multiples of a line frequency
+- the probability is below :data:`~ballpass.diagnose.model.MIN_CONFIDENCE` or the model's
+  ``uncertain_below_`` (set on held-out simulated conditions), or fewer than two thirds of the
+  windows agree; or
+- the envelope spectrum does not back it (also with the band's dominant steady tones
+  subtracted), its lines sit on the multiples of a line frequency
   whose harmonics stand as tones in its band, or the record is more impulsive than a sound
   bearing (:mod:`~ballpass.diagnose.verdict_checks`).
 
@@ -36,7 +38,7 @@ from .band_tones import dominant_tones, without_tones
 from .electrical_lines import line_frequency_tones
 from .features import envelope_evidence, extract_features
 from .looseness import looseness_warning
-from .model import IMPULSIVENESS_COLUMN, BearingDiagnosisModel
+from .model import IMPULSIVENESS_COLUMN, MIN_CONFIDENCE, BearingDiagnosisModel
 from .novelty import novelty
 from .order_tracking import (
     SPEED_MARKS_PER_REV,
@@ -72,9 +74,6 @@ from .verdict_checks import (
 MIN_WINDOW_AGREEMENT = 2 / 3
 """Below this share of windows agreeing with the verdict (a two-thirds majority), the call is
 "uncertain"."""
-MIN_CONFIDENCE = 2 / 3
-"""A call needs at least 2:1 odds (calibrated probability 2/3), whatever the simulated
-held-out threshold: the simulation is cleaner than real machines, so its threshold is a floor."""
 MAX_WINDOWS = 64
 """Windows analysed at most (spread evenly over a long recording)."""
 EVIDENCE_MAX_S = 30.0

@@ -98,6 +98,11 @@ class TrainingReport:
     n_records: int
 
 
+MIN_CONFIDENCE = 2 / 3
+"""A call needs at least 2:1 odds (calibrated probability 2/3), whatever the simulated
+held-out threshold: the simulation is cleaner than real machines, so its threshold is a floor."""
+MIN_SIZED_RECORDS = 20
+"""Faulty records of a type with a size that its size model needs."""
 HEALTHY_IMPULSIVENESS_QUANTILE = 0.99
 """Share of simulated healthy records at most as impulsive as ``healthy_peak_sk_``: the same 1 %
 false-alarm rate as the evidence level (the 99th percentile of noise)."""
@@ -168,7 +173,7 @@ class BearingDiagnosisModel:
         size_prior = np.full(len(y), np.nan)
         for fault_type in FAULT_TYPES[1:]:
             mask = (y == fault_type) & (size > 0)
-            if mask.sum() < 20:
+            if mask.sum() < MIN_SIZED_RECORDS:
                 continue
             log_size = np.log(size[mask])
             models = [_size_regressor(self.feature_columns, q, self.seed).fit(
@@ -180,7 +185,7 @@ class BearingDiagnosisModel:
             size_prior[mask] = np.median(size[mask])
             self.size_skill_[fault_type] = _skill(size_pred[mask], size_prior[mask], size[mask])
         predicted = classes[held_out.argmax(axis=1)]
-        confident = held_out.max(axis=1) >= self.uncertain_below_
+        confident = held_out.max(axis=1) >= max(self.uncertain_below_, MIN_CONFIDENCE)
         confusion = pd.crosstab(pd.Series(y, name="truth"), pd.Series(predicted, name="predicted"))
         per_class = {c: float(np.mean(predicted[y == c] == c)) for c in classes}
         faulty = np.isfinite(size_pred)

@@ -20,10 +20,13 @@ import pandas as pd
 from .. import __version__
 from ..errors import InputError
 from .features import GAIN_DEPENDENT_FEATURES, INFO_COLUMNS, feature_names
-from .model import BearingDiagnosisModel, TrainingReport
+from .model import FAULT_TYPES, MIN_CONFIDENCE, MIN_SIZED_RECORDS, BearingDiagnosisModel, TrainingReport
 
 DEFAULT_MODEL_CONFIG = "default-model.toml"
 """Training-set configuration of the shipped model (in ``ballpass.datasets``)."""
+MIN_RECORDS_PER_TYPE = 20
+"""Fewest records of a fault type a set must hold: the held-out figures and the calibration
+need conditions of every type on both sides of each split."""
 
 EXCLUDED_STATISTICS = ("kurtosis", "crest", "impulse", "shape", "skewness", "sk")
 """Absolute impulsiveness levels: they did not transfer from simulation to real machines
@@ -78,8 +81,13 @@ def train_model(features: pd.DataFrame, labels: pd.DataFrame, *, fs_hz: float,
                 duration_s: float, seed: int = 0,
                 source: str = "") -> tuple[BearingDiagnosisModel, TrainingReport]:
     """Fit the model on simulated features; the report is on held-out conditions."""
-    if labels["fault"].nunique() < 2:
+    counts = labels["fault"].value_counts()
+    if len(counts) < 2:
         raise InputError("the training set needs at least two fault types")
+    if counts.min() < MIN_RECORDS_PER_TYPE:
+        raise InputError(f"the training set holds only {counts.min()} {counts.idxmin()} record(s); each "
+                         f"fault type needs at least {MIN_RECORDS_PER_TYPE} to hold conditions out "
+                         "(generate more with --n)")
     model = BearingDiagnosisModel(model_feature_columns(features.columns), seed=seed)
     groups = labels["condition"].to_numpy() if "condition" in labels else np.arange(len(labels))
     knock_free = labels["rub_level"].to_numpy() == 0 if "rub_level" in labels else None
@@ -131,16 +139,23 @@ def build_default_model(*, n_jobs: int = 1, workdir: Path | None = None, n: int 
 def format_report(report: TrainingReport) -> str:
     """The held-out figures as a few lines of text."""
     per_class = ", ".join(f"{k} {v:.1%}" for k, v in report.per_class_accuracy.items())
+    right = "none" if report.confident_share == 0 else f"{report.confident_accuracy:.1%}"
+    size = (f"defect size: no fault type has the {MIN_SIZED_RECORDS} sized records a size model needs"
+            if not report.size_skill else
+            f"defect size: median absolute error {report.size_median_abs_error_mm:.3f} mm (guessing the "
+            f"median: {report.size_prior_error_mm:.3f} mm; skill "
+            + ", ".join(f"{k} {v:.0%}" for k, v in report.size_skill.items()) + ")")
+    missing = [fault for fault in FAULT_TYPES if fault not in report.per_class_accuracy]
     return "\n".join([
         f"{report.n_records} simulated records; held-out (grouped by condition) accuracy "
         f"{report.accuracy:.1%} ({per_class})",
-        f"confident calls (p >= {report.uncertain_below:.2f}): {report.confident_share:.1%} of "
-        f"records, {report.confident_accuracy:.1%} right",
+        *([f"warning: the set holds no {' or '.join(missing)} records, so the model can never call "
+           "them"] if missing else []),
+        f"confident calls (p >= {max(report.uncertain_below, MIN_CONFIDENCE):.2f}, as diagnose "
+        f"needs): {report.confident_share:.1%} of records, {right} right",
         f"calibration error (top-label ECE on held-out conditions): "
         f"{report.calibration_error_raw:.3f} raw -> {report.calibration_error:.3f} calibrated",
-        f"defect size: median absolute error {report.size_median_abs_error_mm:.3f} mm (guessing the "
-        f"median: {report.size_prior_error_mm:.3f} mm; skill "
-        + ", ".join(f"{k} {v:.0%}" for k, v in report.size_skill.items()) + ")",
+        size,
         "confusion (rows truth, columns predicted):",
         report.confusion.to_string(),
     ])

@@ -90,6 +90,13 @@ def test_probabilities_are_distributions(small_model, small_training_set):
     assert (proba >= 0).all()
 
 
+def test_a_set_too_small_to_hold_conditions_out_is_refused(small_training_set):
+    features, labels = dataset_features(small_training_set)
+    few = labels.groupby("fault").head(19).index.union(labels.index[labels["fault"] == "healthy"])
+    with pytest.raises(InputError, match=r"holds only 19 .* at least 20 .*--n"):
+        train_model(features.loc[few], labels.loc[few], fs_hz=9000.0, duration_s=1.0)
+
+
 def test_training_is_deterministic(small_training_set):
     features, labels = dataset_features(small_training_set)
     subset = labels.index[:160]
@@ -494,3 +501,24 @@ def test_the_evidence_reports_the_modulation_sidebands(small_model):
         assert ball["family"] == "ball" and ball["sidebands_db"] is not None
         assert "FTF sidebands" in result.to_text()
     assert sidebands["inner"] >= EVIDENCE_DB > sidebands["outer"]
+
+
+def test_the_training_report_states_what_diagnose_will_do(small_model):
+    """The confident share is at the probability diagnose needs; a missing class, no confident
+    call or no size model are said in words, not as nan."""
+    from dataclasses import replace
+
+    from ballpass.diagnose.model import MIN_CONFIDENCE
+    from ballpass.diagnose.training import format_report
+
+    _, report = small_model
+    text = format_report(report)
+    assert f"confident calls (p >= {max(report.uncertain_below, MIN_CONFIDENCE):.2f}, as diagnose" in text
+    assert "warning" not in text and "nan" not in text
+    bare = replace(report, per_class_accuracy={k: v for k, v in report.per_class_accuracy.items()
+                                               if k != "healthy"},
+                   confident_share=0.0, confident_accuracy=float("nan"), size_skill={})
+    text = format_report(bare)
+    assert "warning: the set holds no healthy records" in text
+    assert "of records, none right" in text and "no fault type has the 20 sized records" in text
+    assert "nan" not in text
