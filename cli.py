@@ -279,6 +279,10 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
         raise InputError("--plot FILE.png takes one recording; for several, give an existing folder "
                          "(--plot DIR) to get one PNG each")
     if args.plot and not args.plot.is_dir():
+        if args.plot.suffix.lower() != ".png":
+            raise InputError(f"--plot writes a PNG; give a name ending in .png, or an existing folder "
+                             f"(not {args.plot})")
+        _refuse_writing_over_inputs(args.plot, [*args.files, *([args.baseline] if args.baseline else [])])
         check_new_file(args.plot, args.force)
     given = bearing_from_args(args) if args.bearing or args.geometry else None
     # a model file the user named is checked first; the shipped one (about 2 s to load) only
@@ -299,7 +303,8 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
     plots = iter(_plot_paths(args.plot, tasks, every_column, args.force) if args.plot else ())
     options = {"fs_hz": args.fs, "baseline_path": args.baseline, "baseline_fs_hz": args.baseline_fs,
                "tacho": args.tacho, "pulses_per_rev": args.ppr, "speed_column": args.speed_column}
-    results = iter(Parallel(n_jobs=args.jobs, return_as="generator")(
+    workers = min(args.jobs, max(1, len(tasks))) if args.jobs > 0 else args.jobs   # none idle
+    results = iter(Parallel(n_jobs=workers, return_as="generator")(
         delayed(_diagnose_task)(args.model, task, options) for task in tasks))
     failed = 0
     for entry in planned:
@@ -319,6 +324,13 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
 
             plot_diagnosis(result, plot)
     return EXIT_BAD_INPUT if failed else EXIT_OK
+
+
+def _refuse_writing_over_inputs(target: Path, inputs: Sequence[Path]) -> None:
+    """InputError if ``target`` is one of the ``inputs`` (which ``--force`` must not replace)."""
+    for source in inputs:
+        if target.exists() and source.exists() and target.samefile(source):
+            raise InputError(f"{target} is one of the recordings read; choose another name for the output")
 
 
 def _plot_paths(plot: Path, tasks: list[DiagnosisTask], every_column: bool, force: bool) -> list[Path]:

@@ -12,8 +12,12 @@ from .errors import InputError
 
 
 def check_new_file(path: str | os.PathLike, force: bool) -> None:
-    """Refuse to overwrite a user's file unless ``force``, or to write into a missing folder."""
+    """Refuse to overwrite a user's file unless ``force``, to replace anything but a regular file,
+    or to write into a missing folder."""
     target = Path(path)
+    if target.exists() and not target.is_file():
+        raise InputError(f"{target} exists and is not a regular file (a folder, device or pipe); "
+                         "choose a file name")
     if target.exists() and not force:
         raise InputError(f"{target} exists; choose another name or add --force to overwrite it")
     if not target.parent.is_dir():

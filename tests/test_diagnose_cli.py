@@ -105,6 +105,27 @@ def test_text_output_and_plot(outer_csv, small_model_file, tmp_path, capsys):
                  str(plot)]) == 2  # exists, no --force
 
 
+def test_plot_targets_that_are_no_png_file_are_refused_even_with_force(outer_csv, small_model_file, tmp_path,
+                                                                       capsys):
+    """--plot names a .png: never the recording itself (named .png too), another format's name,
+    or a device or pipe."""
+    import os
+
+    recording = tmp_path / "rec.png"
+    recording.write_bytes(outer_csv.read_bytes())
+    fifo = tmp_path / "pipe.png"
+    os.mkfifo(fifo)
+    base = ["diagnose", "--model", str(small_model_file), "--bearing", "6205", "--rpm", "1797", "--force"]
+    for source, plot, message in [(outer_csv, tmp_path / "env.pdf", "--plot writes a PNG"),
+                                  (recording, recording, "is one of the recordings read"),
+                                  (outer_csv, fifo, "is not a regular file")]:
+        before = source.read_bytes()
+        assert main([*base[:1], str(source), *base[1:], "--plot", str(plot)]) == 2
+        assert message in capsys.readouterr().err
+        assert source.read_bytes() == before
+    assert fifo.exists() and not fifo.is_file()
+
+
 def test_plot_into_a_folder_writes_one_png_per_recording(outer_csv, small_model_file, tmp_path, capsys):
     """Named after each file, numbered where names repeat; nothing overwritten without --force,
     and that refused before any work."""
