@@ -281,8 +281,8 @@ def _read_npy(path: Path, column: str | int | None, max_samples: int) -> FileSig
 def _read_wav(path: Path, column: str | int | None, max_samples: int) -> FileSignal:
     """A WAV file; integer PCM is scaled to full scale = 1, the rate comes from its header."""
     try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", wavfile.WavFileWarning)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", wavfile.WavFileWarning)
             try:
                 fs, data = wavfile.read(path, mmap=True)
             except ValueError:   # 24-bit and a few other encodings cannot be memory-mapped
@@ -297,6 +297,9 @@ def _read_wav(path: Path, column: str | int | None, max_samples: int) -> FileSig
     if data.size == 0:
         raise InputError(f"{path} holds no samples; give the recording")
     signal, channel, notes, channels, _ = _pick_channel(path, data, column, max_samples, frames=True)
+    if any("prematurely" in str(w.message) for w in caught):
+        notes.append(f"the file ends before the length its WAV header states (a truncated copy?); read "
+                     f"the {len(signal)} samples it holds")
     if data.dtype.kind in "iu":
         bits = 8 * data.dtype.itemsize   # 24-bit samples come left-justified in 32 bits
         offset = 2.0 ** (bits - 1) if data.dtype.kind == "u" else 0.0
@@ -339,6 +342,9 @@ def _read_mat(path: Path, column: str | int | None, max_samples: int) -> FileSig
         raise InputError(f"{path}: {name} holds {max(shape)} samples, above the limit of {max_samples}; "
                          "cut a shorter record")
     array = load(path, name)
+    problem = _numeric_dtype_problem(np.asarray(array).dtype)
+    if problem:
+        raise InputError(f"{path}: {name} holds {problem}")
     signal, index, channel_notes, _, time_fs_hz = _pick_channel(path, array, channel, max_samples)
     _refuse_nonfinite(path, signal)
     notes += channel_notes

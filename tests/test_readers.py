@@ -486,6 +486,8 @@ def test_mat_refusals(tmp_path):
     refused(tmp_path / "none.mat", "no numeric signal")
     scipy.io.savemat(tmp_path / "nan.mat", {"x": np.array([1.0, np.nan, 2.0])})
     refused(tmp_path / "nan.mat", "1 non-finite value")
+    scipy.io.savemat(tmp_path / "complex.mat", {"x": np.ones(100) + 1j})
+    refused(tmp_path / "complex.mat", "x holds complex numbers")
     scipy.io.savemat(tmp_path / "big.mat", {"x": np.zeros(100)})
     refused(tmp_path / "big.mat", "above the limit", max_samples=99)
     write(tmp_path / "text.mat", "1\n2\n")
@@ -544,6 +546,17 @@ def test_wav_refusals(tmp_path):
     (tmp_path / "cut.wav").write_bytes(data[:30])
     refused(tmp_path / "cut.wav", "not a readable WAV")
     refused(tmp_path / "ok.wav", "above the limit", max_samples=999)
+
+
+def test_a_truncated_wav_is_read_as_far_as_it_goes_and_said_so(tmp_path):
+    samples = (RNG.standard_normal(4000) * 3000).astype(np.int16)
+    wavfile.write(tmp_path / "whole.wav", 8000, samples)
+    data = (tmp_path / "whole.wav").read_bytes()
+    (tmp_path / "half.wav").write_bytes(data[: 44 + 4000])                 # header + 2000 samples
+    rec = read_recording(tmp_path / "half.wav")
+    np.testing.assert_array_equal(rec.signal, samples[:2000] / 2.0 ** 15)
+    assert any("ends before the length its WAV header states" in note for note in rec.notes)
+    assert not any("ends before" in note for note in read_recording(tmp_path / "whole.wav").notes)
 
 
 # ----------------------------------------------------------------------------- the real recordings
