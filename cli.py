@@ -195,9 +195,14 @@ def _add_frequencies(sub) -> None:
 # ----------------------------------------------------------------------------- simulate
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
+    from .diagnose.features import top_line_order
+    from .diagnose.preprocess import check_rate
     from .simulate.export import write_simulation  # heavy imports only when simulating
 
-    return write_simulation(args, bearing_from_args(args))
+    geometry = bearing_from_args(args)
+    check_rate(args.fs, top_line_order(geometry) * args.rpm / 60.0, what="--fs",
+               fix="raise --fs or lower --rpm: diagnose could not read such a record")
+    return write_simulation(args, geometry)
 
 
 def _add_simulate(sub) -> None:

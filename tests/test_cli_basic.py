@@ -40,6 +40,7 @@ def test_frequencies_custom_geometry_equals_catalogue(capsys):
     (["simulate", "--fault", "none", "--rub", "loud", "--out", "x.csv"], "--rub takes LEVEL[:ORDER]"),
     (["simulate", "--fault", "none", "--rub", "1:0", "--out", "x.csv"], "rub_order"),
     (["nonsense"], "invalid choice"),
+    (["simulate", "--model", "impulse", "--fs", "100", "--out", "x.csv"], "--fs 100 Hz is too low"),
 ])
 def test_bad_arguments_exit_2_with_one_line(argv, fragment):
     result = run(*argv)
