@@ -380,7 +380,9 @@ def format_evaluation(ev: Evaluation) -> str:
         f"confident wrong calls {ev.confident_wrong}; "
         + (f"refused {ev.refused}; " if ev.refused else "")
         + (f"size MAE {ev.size_mae_mm:.3f} mm; "
-           f"size order concordance {ev.size_order_concordance:.2f}{_size_caveat(ev)}"
+           + (f"size order concordance {ev.size_order_concordance:.2f}{_size_caveat(ev)}"
+              if math.isfinite(ev.size_order_concordance)
+              else "size order concordance n/a (no two sizes of one type called right)")
            if math.isfinite(ev.size_mae_mm) else "no size scored (no fault called right of a known size)"),
     ]
     return "\n".join(parts)

@@ -244,6 +244,9 @@ def test_evaluation_says_when_the_sizes_scored_are_not_stated():
     assert "size order concordance 1.00 (of size estimates diagnose does not state" in unstated
     assert stated.rstrip().endswith("size order concordance 1.00")
     assert "size_stated" not in stated
+    one_size = records(True).assign(size_mm=[0.2, 0.2])
+    assert format_evaluation(summarise(one_size)).rstrip().endswith(
+        "size order concordance n/a (no two sizes of one type called right)")
 
 
 def test_evaluation_is_broken_down_per_bearing_when_it_covers_several():
