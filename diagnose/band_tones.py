@@ -25,8 +25,8 @@ import scipy.fft as sfft
 from numpy.typing import NDArray
 from scipy.optimize import minimize_scalar
 
-from .electrical_lines import TONE_DB
-
+TONE_DB = 20.0
+"""A dominant tone stands this many dB over the median power of the block about it."""
 DOMINANT_SHARE = 0.1
 """Share of the band's power a single line must hold to be a dominant tone: bearing impacts
 spread theirs over the many harmonics of a fault frequency the band holds."""

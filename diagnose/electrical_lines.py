@@ -9,9 +9,10 @@ that comb (a 6205's BPFO at 1674 rpm is 100 Hz) would be read there with no faul
 :func:`~ballpass.diagnose.verdict_checks.weigh_electrical` keeps a fault call on that comb
 from being confident. A fault's own spectrum is a comb too: impacts at ``j`` times the line
 frequency put lines on its harmonics ``j``, ``2 j``, ...; only the tones between those
-(:meth:`LineTones.off_comb`) speak for an electrical origin, so a fault at the line frequency
-itself (``j = 1``) is never doubted this way. A drive's own output frequency (not 50 or 60 Hz)
-is not searched.
+(:meth:`LineTones.off_comb`) speak for an electrical origin, unless the speed puts the fault
+elsewhere: pulses locked to the line frequency (commutation spikes) fill every harmonic of
+their rate alone, a few percent from where the fault would be. A drive's own output frequency
+(not 50 or 60 Hz) is not searched.
 """
 
 from __future__ import annotations
@@ -28,8 +29,11 @@ LINE_FREQUENCIES_HZ = (50.0, 60.0)
 LINE_FREQUENCY_RANGE = 0.01
 """Relative range searched about each nominal line frequency: grids hold theirs within
 0.5 %, and a recorder's clock may be off by as much again."""
-TONE_DB = 20.0
-"""A tone stands this many dB over the median power of its search window."""
+TONE_DB = 15.0
+"""A tone stands this many dB over the median power of its search window. Pulses locked to the
+line frequency (a rectifier's commutation) stand 14-19 dB in a one-second record. Noise alone
+almost never does (a bin of it exceeds 15 dB over the median with odds e^-22), and the tones
+must also agree on one line frequency to the bin."""
 MIN_TONES = 3
 """Tones on one line frequency's harmonics that make its grid: two beat at one frequency only."""
 

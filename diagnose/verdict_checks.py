@@ -42,6 +42,9 @@ _FAMILY_ROWS = {fault: FAULT_FAMILIES.index(family) for fault, family in FAMILY_
 EVIDENCE_DB = DETECT_DB
 """Clean prominence (dB over the envelope background) a fault family must reach to count as
 evidence: the rule baseline's detection level, above the 99th percentile of noise."""
+OWN_COMB_SLIP = 0.02
+"""How far (relative) below or above the frequency the speed gives a fault's lines may lie, by
+slip, for tones on their comb to count as the fault's own (:func:`weigh_electrical`)."""
 SHAFT_COMB_MARGIN_DB = 3.0
 """A fault call whose every line sits on a shaft order and stands less than this over the shaft
 orders beside them (a factor 1.4 in amplitude, within the scatter of neighbouring lines) reads
@@ -186,19 +189,31 @@ def weigh_electrical(verdict: str, ev: EnvelopeEvidence, tones: LineTones | None
     frequency by more than the window it is read in
     (:meth:`~ballpass.diagnose.features.EnvelopeEvidence.read_window_hz`), unless fewer than
     :data:`~ballpass.diagnose.electrical_lines.MIN_TONES` of the tones are off the harmonics
-    ``j``, ``2 j``, ... that the fault's own comb of lines would give."""
+    ``j``, ``2 j``, ... that the fault's own comb of lines would give, and the speed puts the
+    fault there too (within :data:`OWN_COMB_SLIP`): a train of pulses locked to the line
+    frequency (commutation, switching) fills that comb alone, wherever the fault would be."""
     if verdict not in FAMILY_OF_FAULT or tones is None:
         return verdict, None
-    found_hz = ev.found_hz[FAMILY_OF_FAULT[verdict]]
+    family = FAMILY_OF_FAULT[verdict]
+    found_hz = ev.found_hz[family]
     multiple = max(1, round(found_hz / tones.line_hz))
     window_hz = float(ev.read_window_hz(found_hz))
-    electrical = tones.off_comb(multiple)
-    if abs(found_hz - multiple * tones.line_hz) > window_hz or electrical < MIN_TONES:
+    if abs(found_hz - multiple * tones.line_hz) > window_hz:
         return verdict, None
-    return UNCERTAIN, (f"the {verdict} lines ({found_hz:.1f} Hz and its harmonics) sit on multiples "
-                       f"of the {tones.line_hz:.2f} Hz line frequency, {electrical} of whose harmonics "
-                       "stand as tones in the demodulation band: their beats alone make such lines "
-                       "(electrical, or a fault?)")
+    electrical = tones.off_comb(multiple)
+    if electrical >= MIN_TONES:
+        return UNCERTAIN, (f"the {verdict} lines ({found_hz:.1f} Hz and its harmonics) sit on multiples "
+                           f"of the {tones.line_hz:.2f} Hz line frequency, {electrical} of whose harmonics "
+                           "stand as tones in the demodulation band: their beats alone make such lines "
+                           "(electrical, or a fault?)")
+    expected_hz = ev.fault_hz[family]
+    if abs(expected_hz - multiple * tones.line_hz) <= window_hz + OWN_COMB_SLIP * expected_hz:
+        return verdict, None
+    return UNCERTAIN, (f"the {verdict} lines ({found_hz:.1f} Hz and its harmonics) sit on multiples of the "
+                       f"{tones.line_hz:.2f} Hz line frequency, whose harmonics stand as tones in the "
+                       f"demodulation band, {abs(found_hz / expected_hz - 1):.1%} from the "
+                       f"{expected_hz:.1f} Hz the speed gives: pulses locked to the line frequency "
+                       "(commutation, switching) make such lines (electrical, or a fault?)")
 
 
 def weigh_impulsiveness(verdict: str, peak_sk: float, healthy_peak_sk: float) -> tuple[str, str | None]:

@@ -112,3 +112,27 @@ def test_a_fault_comb_on_a_multiple_of_the_line_frequency_is_not_taken_for_elect
     with_tones = line_frequency_tones(x + 0.3 * tones(50.0, 4.0), FS, band)
     verdict, reason = weigh_electrical("outer", ev, with_tones)
     assert verdict == "uncertain" and "line frequency" in reason
+
+
+def glitches(n: int, rate_hz: float, level: float) -> np.ndarray:
+    """A two-sample bipolar glitch (+level, -0.6 level) every 1 / ``rate_hz`` s: the commutation
+    spikes of a rectifier, locked to the line frequency."""
+    x = np.zeros(n)
+    at = np.arange(0, n - 1, round(FS / rate_hz))
+    x[at], x[at + 1] = level, -0.6 * level
+    return x
+
+
+def test_pulses_locked_to_the_line_frequency_beside_the_fault_frequency_are_not_a_fault():
+    """Glitches at 100 Hz on a sound 6205 whose BPFO the speed puts at 97 Hz: the outer lines are
+    read 3 % off, on the glitches' comb, which fills every harmonic of 100 Hz alone."""
+    geometry = CATALOGUE["6205"]
+    rpm = 60.0 * 97.0 / fault_orders(geometry).bpfo
+    x = machine("healthy", rpm, seed=5)
+    x = x + glitches(x.size, 100.0, 2 * x.std())
+    ev = envelope_evidence(x, FS, rpm / 60.0, geometry)
+    found = line_frequency_tones(x, FS, tuple(ev.band.band_hz[0]))
+    assert found is not None and found.off_comb(2) == 0        # every tone on the 100 Hz comb
+    assert ev.found_hz["bpfo"] == pytest.approx(100.0, abs=0.5)
+    verdict, reason = weigh_electrical("outer", ev, found)
+    assert verdict == "uncertain" and "3.1% from the 97.0 Hz the speed gives" in reason
