@@ -29,6 +29,10 @@ SNIFF_LINES = 400
 """Non-blank lines of the sniffed block that decide the layout."""
 
 # pandas' default missing-value tokens: read as NaN, then refused with their line number.
+TAIL_BYTES = 1 << 16
+"""Bytes read from a table's end to count the blank lines that close it."""
+_MISSING_SPLIT = re.compile(r"\s*[,;\t ]\s*")
+"""Splits a line into cells under any separator, to tell a row of missing values from a header."""
 _NA_TOKENS = frozenset({"", "#N/A", "#N/A N/A", "#NA", "-1.#IND", "-1.#QNAN", "-NaN", "-nan", "1.#IND",
                         "1.#QNAN", "<NA>", "N/A", "NA", "NULL", "NaN", "None", "n/a", "nan", "null"})
 _INF = re.compile(r"[+-]?inf(inity)?", re.IGNORECASE)
@@ -146,6 +150,12 @@ def _sniff(path: Path, raw: bytes, *, complete: bool) -> tuple[_Layout, list[str
     lines = lines[:SNIFF_LINES]
     best = max((_try_dialect(lines, sep, decimal, rank) for rank, (sep, decimal) in enumerate(_DIALECTS)),
                key=lambda found: found[0] if found else (), default=None)
+    missing = next((number for number, line in lines[:best[3] if best else len(lines)]
+                    if all(_cell_kind(cell, ".") == "na" for cell in _MISSING_SPLIT.split(line.strip()))),
+                   None)
+    if missing is not None:      # a row of NaN, inf or empty cells is data, not a header or preamble
+        raise InputError(f"{path} has missing or non-finite values (NaN, inf or empty) before its first row "
+                         f"of numbers, at line {missing + 1}; remove or fill them")
     if not best:
         raise _no_table_error(path, lines, complete)
     _, sep, decimal, start_pos, kinds, sample = best
@@ -408,7 +418,7 @@ def _parse(path: Path, layout: _Layout, usecols: list[int], names: list[str], ma
     options = {"sep": r"\s+" if layout.sep == _WHITESPACE else layout.sep, "decimal": layout.decimal,
                "header": None, "skiprows": layout.start, "usecols": usecols, "nrows": max_samples + 1,
                "dtype": dict.fromkeys(usecols, np.float64), "engine": "c", "encoding": layout.encoding,
-               "encoding_errors": "replace", "skip_blank_lines": True, "quotechar": '"'}
+               "encoding_errors": "replace", "skip_blank_lines": False, "quotechar": '"'}
     if layout.sep != _WHITESPACE:
         options["skipinitialspace"] = True
     try:
@@ -416,15 +426,39 @@ def _parse(path: Path, layout: _Layout, usecols: list[int], names: list[str], ma
     except Exception as exc:   # pandas reports bad cells without their line: find it
         raise _locate_problem(path, layout, usecols, names, finite_ok=True) or InputError(
             f"cannot read {path} as a table ({exc}); check that every line holds the same columns") from None
+    trailing = _trailing_blank_lines(path, layout.encoding)
+    if trailing and len(frame) >= trailing and frame.iloc[-trailing:].isna().all(axis=None):
+        frame = frame.iloc[:-trailing]           # blank lines at the end are no samples
     if len(frame) > max_samples:
         raise InputError(f"{path} holds more than {max_samples} samples (the limit); cut a shorter record")
     bad = ~np.isfinite(frame.to_numpy(dtype=np.float64)).all(axis=1)
     if bad.any():
-        count = int(bad.sum())
-        raise _locate_problem(path, layout, usecols, names, finite_ok=False, count=count) or InputError(
-            f"{path} has {count} row(s) with missing or non-finite values, the first in data row "
-            f"{np.argmax(bad) + 1}; remove or fill them")
+        count, first = int(bad.sum()), int(np.argmax(bad))
+        raise _locate_problem(path, layout, usecols, names, finite_ok=False, count=count,
+                              before=layout.start + first + 1) or InputError(
+            f"{path} has {count} row(s) with missing or non-finite values or blank lines, the first at "
+            f"line {layout.start + first + 1}; remove or fill them")
     return frame
+
+
+def _trailing_blank_lines(path: Path, encoding: str) -> int:
+    """How many blank lines end the file (read from its last :data:`TAIL_BYTES`)."""
+    size = path.stat().st_size
+    with open(path, "rb") as f:
+        f.seek(max(0, size - TAIL_BYTES))
+        raw = f.read()
+    if encoding == "utf-16":
+        raw = raw[len(raw) % 2:]
+        codec = "utf-16-be" if raw[:2] == codecs.BOM_UTF16_BE else "utf-16-le"
+    else:
+        codec = encoding
+    lines = _LINE_BREAK.split(raw.decode(codec, errors="replace"))
+    if lines and lines[-1] == "":
+        lines.pop()                               # after the last line break
+    count = 0
+    while count < len(lines) and not lines[-1 - count].strip():
+        count += 1
+    return count
 
 
 def _data_lines(path: Path, layout: _Layout) -> Iterator[tuple[int, str]]:
@@ -436,9 +470,12 @@ def _data_lines(path: Path, layout: _Layout) -> Iterator[tuple[int, str]]:
 
 
 def _locate_problem(path: Path, layout: _Layout, usecols: list[int], names: list[str], *, finite_ok: bool,
-                    count: int = 0) -> InputError | None:
-    """The first line whose used cells are not finite numbers (only text cells when ``finite_ok``)."""
+                    count: int = 0, before: int | None = None) -> InputError | None:
+    """The first line (before line ``before``, if given) whose used cells are not finite numbers
+    (only text cells when ``finite_ok``)."""
     for number, line in _data_lines(path, layout):
+        if before is not None and number > before:
+            return None
         cells = _split(line, layout.sep)
         for j in usecols:
             if j >= len(cells):

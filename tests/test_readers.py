@@ -255,6 +255,27 @@ def test_nan_inf_and_empty_cells_are_counted_and_located(tmp_path, bad):
     assert "line 11" in message          # header = line 1, row 9 = line 11
 
 
+@pytest.mark.parametrize("header", ["accel\n", ""])
+@pytest.mark.parametrize("bad", ["nan", "inf", ","])
+def test_missing_values_before_the_first_number_are_data_not_a_header(tmp_path, header, bad):
+    """Leading NaN rows are refused like any others, not skipped as a preamble or taken for a header."""
+    values = "\n".join(repr(v) for v in RNG.standard_normal(600).tolist())
+    first = 2 if header else 1
+    for n_bad in (1, 450):                                 # within and beyond the sniffed lines
+        path = write(tmp_path / "lead.csv", header + f"{bad}\n" * n_bad + values + "\n")
+        refused(path, f"missing or non-finite values .* before its first row of numbers, at line {first}")
+
+
+def test_blank_lines_inside_the_samples_are_refused_and_at_the_end_ignored(tmp_path):
+    samples = RNG.standard_normal(600)
+    values = [repr(v) for v in samples.tolist()]
+    inside = write(tmp_path / "inside.csv", "accel\n" + "\n".join(values[:300]) + "\n\n\n"
+                   + "\n".join(values[300:]) + "\n")
+    refused(inside, r"2 row\(s\) with missing or non-finite values or blank lines, the first at line 302")
+    end = write(tmp_path / "end.csv", "accel\n" + "\n".join(values) + "\n\n\n  \n")
+    np.testing.assert_array_equal(read_recording(end, fs_hz=1000.0).signal, samples)
+
+
 @pytest.mark.parametrize(("text", "line"), [("time,accel\n0,1\n1,2\n2\n3,4\n", 4),
                                             ("time,accel\n0,1\n1\n2,3\n", 3)])
 def test_short_row_names_its_line(tmp_path, text, line):
