@@ -76,6 +76,11 @@ MIN_WINDOW_AGREEMENT = 2 / 3
 "uncertain"."""
 MAX_WINDOWS = 64
 """Windows analysed at most (spread evenly over a long recording)."""
+FULL_EVIDENCE_S = 10.0
+"""Recording length (s) below which a "healthy" call says what the length costs: a periodic
+line stands about 10 dB higher over the background per decade of length, so a fault whose
+lines clear the evidence level in 10 s may not in 1 s (cut into 1 s pieces, the shared
+weak-fault recordings are called healthy, or wrongly, with confidence half the time)."""
 EVIDENCE_MAX_S = 30.0
 """Length of recording (s) whose envelope spectrum is reported as evidence."""
 def windows_of(signal: np.ndarray, fs_hz: float, window_s: float) -> np.ndarray:
@@ -184,7 +189,8 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         bearing=geometry.name, evidence=lines, reasons=reasons, warnings=warnings,
         notes=[*(notes or []), *([speed.hint] if speed.hint else []),
                *([tracking_note] if tracking_note else []), *scale_note,
-               *_bandwidth_note(fs_hz, scale, call.fault_type)],
+               *_bandwidth_note(fs_hz, scale, call.fault_type),
+               *_length_note(len(signal) / fs_hz, call.fault_type)],
         baseline=baseline_info, envelope=ev, evidence_read_from=read_from, size_skill=skill, time_scale=scale,
         speed_range_rpm=None if speed.range_hz is None else (speed.range_hz[0] * 60.0,
                                                              speed.range_hz[1] * 60.0),
@@ -284,6 +290,17 @@ def _bandwidth_note(fs_hz: float, scale: float, fault_type: str) -> list[str]:
     return [f"recorded at {fs_hz:g} Hz, so impacts were looked for only below {fs_hz / 2:.0f} Hz "
             f"(the analysis reads up to {ANALYSIS_FS_HZ / 2:.0f} Hz): a fault whose impacts ring "
             "a resonance higher up would not show"]
+
+
+def _length_note(duration_s: float, fault_type: str) -> list[str]:
+    """A "healthy" read from a recording shorter than :data:`FULL_EVIDENCE_S`: how much a weak
+    fault's lines lose with it (none otherwise)."""
+    if fault_type != "healthy" or duration_s >= FULL_EVIDENCE_S:
+        return []
+    loss_db = 10 * math.log10(FULL_EVIDENCE_S / duration_s)
+    return [f"a {duration_s:.3g} s recording: a fault's envelope lines stand about {loss_db:.0f} dB lower "
+            f"than in {FULL_EVIDENCE_S:g} s, so a weak fault can pass for healthy; record "
+            f"{FULL_EVIDENCE_S:g} s or more to be sure"]
 
 
 def _scaling_note(scale: float, speed: Speed, window_s: float) -> list[str]:

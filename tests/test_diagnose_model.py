@@ -193,6 +193,23 @@ def test_a_healthy_call_from_a_slow_recording_says_what_it_could_not_see(small_m
     assert limit_notes("healthy", 12000.0) == [] and limit_notes("outer", 6000.0) == []
 
 
+def test_a_healthy_call_from_a_short_recording_says_what_its_length_costs(small_model):
+    """3 s: a weak fault's lines would stand about 5 dB lower than in 10 s; 10 s, or a fault
+    call, has no such note."""
+    model, _ = small_model
+    geometry = bearing_by_name("6205")
+
+    def length_notes(fault: str, duration: float) -> list[str]:
+        signal, fs = _record(fault, seed=5, duration=duration)
+        result = diagnose_signal(signal, fs, geometry, model, rpm=1797.0)
+        assert result.fault_type == fault, result.to_text()
+        return [n for n in result.notes if "can pass for healthy" in n]
+
+    (note,) = length_notes("healthy", 3.0)
+    assert note.startswith("a 3 s recording") and "about 5 dB lower than in 10 s" in note
+    assert length_notes("healthy", 10.0) == [] and length_notes("outer", 3.0) == []
+
+
 def _aperiodic_impacts(n: int, fs: float, rate_hz: float, seed: int, f0_hz: float = 3000.0,
                        damping_ratio: float = 0.05) -> np.ndarray:
     """Impacts at Poisson times (no fault period) ringing a resonance at ``f0_hz``."""
