@@ -54,9 +54,10 @@ _COMMANDS = {
         ("ballpass frequencies --bearing 6205 --rpm 1797",
          "ballpass frequencies --geometry balls=9,d=7.94,D=39.04,angle=0 --rpm 1500 --json")),
     "simulate": _Command(
-        "simulate a bearing (Patil 2010 model) to a CSV file",
+        "simulate a bearing (Patil 2010 model) to a CSV, NPY or WAV file",
         "Simulate the vibration of a ball bearing, healthy or with a localized defect (size in mm,\n"
-        "speed in rpm), to a CSV (time and acceleration) with its parameters in a JSON beside it.\n"
+        "speed in rpm), to a CSV (time and acceleration), .npy or .wav with its parameters in a JSON\n"
+        "beside it.\n"
         "--realistic adds what real recordings hold: a housing resonance, slip, noise, shaft and\n"
         "mains lines.",
         ("ballpass simulate --bearing 6205 --rpm 1797 --fault outer --size 0.5 --realistic "
@@ -208,11 +209,12 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 def _add_simulate(sub) -> None:
     p = _add_command(sub, "simulate")
     add_bearing_options(p, default="6305")
-    p.add_argument("--rpm", type=positive_float, default=1200.0, help="shaft speed, rpm")
-    p.add_argument("--load", type=positive_float, default=100.0, help="radial load, N")
-    p.add_argument("--fault", choices=["none", "outer", "inner", "ball"], default="outer")
-    p.add_argument("--size", type=positive_float, default=1.0, help="defect length, mm")
-    p.add_argument("--depth", type=positive_float, default=0.1, help="defect depth, mm")
+    p.add_argument("--rpm", type=positive_float, default=1200.0, help="shaft speed, rpm (default 1200)")
+    p.add_argument("--load", type=positive_float, default=100.0, help="radial load, N (default 100)")
+    p.add_argument("--fault", choices=["none", "outer", "inner", "ball"], default="outer",
+                   help="defect (default outer; none: a sound bearing, --size ignored)")
+    p.add_argument("--size", type=positive_float, default=1.0, help="defect length, mm (default 1)")
+    p.add_argument("--depth", type=positive_float, default=0.1, help="defect depth, mm (default 0.1)")
     p.add_argument("--angle", type=float, default=0.0,
                    help="defect position from the load direction, degrees")
     p.add_argument("--depth-model", choices=["geometric", "paper"], default="paper",
@@ -222,7 +224,8 @@ def _add_simulate(sub) -> None:
     real.add_argument("--model", choices=["2dof", "impulse"], default=None,
                       help="2-DOF rotor (default) or the fast phenomenological impulse model")
     real.add_argument("--realistic", action="store_true",
-                      help="draw every unset effect at random (seeded) from the training ranges")
+                      help="draw every unset effect at random (seeded) from the training ranges, the unit "
+                           "(m/s^2 or g) and sensor gain too: domain-randomised, not typical levels")
     real.add_argument("--resonance", action="append", default=[], metavar="HZ[:ZETA[:GAIN]]",
                       help="housing/sensor mode, e.g. 3000:0.05 (repeatable)")
     real.add_argument("--slip-jitter", type=float, default=None,
@@ -245,12 +248,12 @@ def _add_simulate(sub) -> None:
     real.add_argument("--noise-colour", type=float, default=None,
                       help="noise PSD slope exponent (0 white, 1 pink)")
     real.add_argument("--units", choices=["m/s^2", "g"], default=None, help="output unit")
-    p.add_argument("--fs", type=positive_float, default=9000.0, help="sampling rate, Hz")
+    p.add_argument("--fs", type=positive_float, default=9000.0, help="sampling rate, Hz (default 9000)")
     p.add_argument("--duration", type=positive_float, default=1.0,
-                   help="record length after the start-up transient, s")
+                   help="record length after the start-up transient, s (default 1)")
     p.add_argument("--seed", type=int, default=0, help="seed of the initial cage phase")
     p.add_argument("--engine", choices=["auto", "numba", "numpy", "solve_ivp"], default="auto")
-    p.add_argument("--out", type=Path, required=True, help="CSV file to write")
+    p.add_argument("--out", type=Path, required=True, help="file to write: .csv/.txt, .npy or .wav")
     p.add_argument("--plot", type=Path, default=None, help="also write a PNG of the signal")
     p.add_argument("--force", action="store_true", help="overwrite existing files")
     p.set_defaults(func=_cmd_simulate)
