@@ -366,8 +366,11 @@ def diagnose_file(path: Path, model: BearingDiagnosisModel, *, geometry: Bearing
         return diagnose_signal(signal, fs, geometry, model, rpm=rpm, source=str(path),
                                baseline=baseline, baseline_fs_hz=baseline_fs, notes=notes,
                                speed_source=source, speed_range_hz=speed_range)
-    except InputError as exc:   # name the file: the signal checks do not know it
-        raise type(exc)(f"{path}: {exc}") from None
+    except InputError as exc:   # name the file (the signal checks do not know it), and where a
+        origin = next((n for n in rec.notes if n.startswith("fs ")), None)   # refused rate came from
+        said = (f" ({origin}: if that is not the recording's rate, give {rate_option})"
+                if origin and fs_hz is None and "Hz is too low" in str(exc) else "")
+        raise type(exc)(f"{path}: {exc}{said}") from None
 
 
 def _read_rated(path: Path, fs_hz: float | None, column: str | int | None, option: str):

@@ -331,3 +331,17 @@ def test_the_plot_zooms_on_the_called_family_else_the_strongest():
     assert _focus(called).family == "outer"
     assert _focus(SimpleNamespace(verdict="uncertain", evidence=lines)).family == "inner"
     assert _focus(SimpleNamespace(verdict="healthy", evidence=lines[2:])).family == "ball"
+
+
+def test_a_rate_too_low_says_where_it_came_from(small_model_file, tmp_path, capsys):
+    """A time column in ms read as seconds gives 12 Hz: the refusal names the column as the rate's
+    source and --fs as the fix; a rate the user gave is not second-guessed."""
+    x = np.random.default_rng(3).standard_normal(24000)
+    path = tmp_path / "ms.csv"
+    path.write_text("time,accel\n" + "\n".join(f"{i / 12:.6f},{v:.6f}" for i, v in enumerate(x)) + "\n")
+    base = ["diagnose", str(path), "--model", str(small_model_file), "--bearing", "6205", "--rpm", "1796"]
+    assert main(base) == 2
+    assert "(fs 12 Hz from the time column 'time': if that is not the recording's rate, give --fs HZ)" in (
+        capsys.readouterr().err)
+    assert main([*base, "--fs", "1000"]) == 2
+    assert "from the time column" not in capsys.readouterr().err
