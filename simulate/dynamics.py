@@ -186,6 +186,7 @@ class BearingCase:
             raise InputError(f"radial load must be positive, got {self.load_n:g} N")
         if not (self.mass_kg > 0 and self.damping_n_s_per_m >= 0):
             raise InputError("rotor mass must be positive and damping non-negative")
+        self._check_defect_fits()
         if not (0.0 <= self.cage_slip < 1.0):
             raise InputError(f"cage slip is a fraction in [0, 1), got {self.cage_slip!r}")
         if not (0.0 <= self.slip_jitter <= MAX_SLIP_JITTER):
@@ -210,6 +211,24 @@ class BearingCase:
             )
         if not math.isfinite(self.unbalance_phase_rad):
             raise InputError(f"unbalance phase must be a finite angle, got {self.unbalance_phase_rad!r} rad")
+
+    def _check_defect_fits(self) -> None:
+        """InputError for a defect the model cannot describe: as long as the ball (a ball
+        defect) or as the spacing of the balls on its race, or deeper than the ball's radius."""
+        g, d = self.geometry, self.defect
+        if d.location == "none":
+            return
+        ball_mm = g.ball_diameter_m * 1e3
+        limit_mm, what = (ball_mm, "the ball's diameter") if d.location == "ball" else (
+            np.pi * (g.outer_race_diameter_m if d.location == "outer" else g.inner_race_diameter_m)
+            * 1e3 / g.n_balls, "the spacing of the balls on that race")
+        if d.length_m * 1e3 >= limit_mm:
+            part = "a ball" if d.location == "ball" else f"an {d.location}-race"
+            raise InputError(f"{part} defect of {d.length_m * 1e3:g} mm is not shorter than {what}, "
+                             f"{limit_mm:.4g} mm; the model describes one ball in a localized defect")
+        if d.effective_depth_m(g.ball_diameter_m) >= g.ball_diameter_m / 2:
+            raise InputError(f"a defect {d.depth_m * 1e3:g} mm deep is as deep as the ball's radius "
+                             f"({ball_mm / 2:.4g} mm); give a shallower --depth")
 
 
 @dataclass(frozen=True)

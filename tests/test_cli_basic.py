@@ -41,6 +41,11 @@ def test_frequencies_custom_geometry_equals_catalogue(capsys):
     (["simulate", "--fault", "none", "--rub", "1:0", "--out", "x.csv"], "rub_order"),
     (["nonsense"], "invalid choice"),
     (["simulate", "--model", "impulse", "--fs", "100", "--out", "x.csv"], "--fs 100 Hz is too low"),
+    (["simulate", "--bearing", "6205", "--fault", "ball", "--size", "20", "--out", "x.csv"],
+     "not shorter than the ball's diameter, 7.94 mm"),
+    (["simulate", "--fault", "outer", "--size", "50", "--out", "x.csv"], "spacing of the balls on that race"),
+    (["simulate", "--fault", "inner", "--size", "0.5", "--depth", "10", "--out", "x.csv"],
+     "as deep as the ball's radius"),
 ])
 def test_bad_arguments_exit_2_with_one_line(argv, fragment):
     result = run(*argv)
