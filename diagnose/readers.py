@@ -24,7 +24,7 @@ import scipy.io
 from scipy.io import wavfile
 
 from ..errors import InputError
-from .text_tables import FileSignal, looks_like_time, read_text_table
+from .text_tables import FileSignal, listing, looks_like_time, read_text_table
 
 MAX_SAMPLES = 20_000_000
 """Default largest signal accepted (160 MB of float64: over 6 min at 51.2 kHz)."""
@@ -490,9 +490,9 @@ def _tdms_class(channel) -> str:
 
 def _choose_variable(path: Path, candidates: dict[str, tuple], column: str | int | None, entries):
     """The variable to read and the channel asked for (None: default) in it, and a note."""
-    listing = ", ".join(f"{name} {shape}" for name, shape in candidates.items())
+    variables = listing([f"{name} {shape}" for name, shape in candidates.items()])
     if not candidates:
-        names = ", ".join(f"{name} ({cls})" for name, _, cls in entries) or "none"
+        names = listing([f"{name} ({cls})" for name, _, cls in entries]) or "none"
         raise InputError(f"{path} holds no numeric signal (variables: {names}); save the signal as a numeric "
                          "vector")
     if isinstance(column, str):
@@ -505,19 +505,19 @@ def _choose_variable(path: Path, candidates: dict[str, tuple], column: str | int
         if len(named) == 1:
             return named[0], None, [f"read {named[0]} for --column {column}"]
         if named:
-            raise InputError(f"{path}: --column {column} could be any of {', '.join(named)}; give "
+            raise InputError(f"{path}: --column {column} could be any of {listing(named)}; give "
                              "one of them in full")
     if column is not None and not (len(candidates) == 1 and _channel_index(column) is not None):
-        raise InputError(f"{path} has no variable {column!r}; give --column as one of: {listing}")
+        raise InputError(f"{path} has no variable {column!r}; give --column as one of: {variables}")
     if len(candidates) == 1:
         return next(iter(candidates)), column, []
     for why, chosen in (("drive end", [name for name in candidates if name.lower().endswith("_de_time")]),
                         ("named as vibration", [name for name in candidates
                                                 if any(word in name.lower() for word in _MAT_SIGNAL_WORDS)])):
         if len(chosen) == 1:
-            return chosen[0], None, [f"read {chosen[0]} ({why}) of {', '.join(candidates)}; choose another "
-                                     "with --column"]
-    raise InputError(f"{path} holds several signals ({listing}); choose one with --column NAME")
+            return chosen[0], None, [f"read {chosen[0]} ({why}) of {listing(list(candidates))}; choose "
+                                     "another with --column"]
+    raise InputError(f"{path} holds several signals ({variables}); choose one with --column NAME")
 
 
 def _names_part(variable: str, part: str) -> bool:

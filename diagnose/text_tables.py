@@ -373,13 +373,13 @@ def _resolve_column(path: Path, layout: _Layout, names: list[str], column: str |
     """0-based index of the caller's column (None: not given), checked to hold numbers."""
     if column is None:
         return None
-    listing = _listing([f"{j} {name!r}" for j, name in enumerate(names)])
+    columns = listing([f"{j} {name!r}" for j, name in enumerate(names)])
     j = _column_index(column, names)
     if j is None:
-        raise InputError(f"{path} has no column {column!r}; its columns are {listing} (give --column as "
+        raise InputError(f"{path} has no column {column!r}; its columns are {columns} (give --column as "
                          "a name or 0-based index)")
     if layout.kinds[j] != "num":
-        raise InputError(f"column {names[j]!r} of {path} holds no numbers; choose one of {listing}")
+        raise InputError(f"column {names[j]!r} of {path} holds no numbers; choose one of {columns}")
     return j
 
 
@@ -387,11 +387,11 @@ def _signal_column(names: list[str], signals: list[int]):
     """The first of the signal columns, and a note when there are several."""
     if len(signals) == 1:
         return signals[0], []
-    return signals[0], [f"{len(signals)} signal columns ({_listing([names[j] for j in signals])}): read "
+    return signals[0], [f"{len(signals)} signal columns ({listing([names[j] for j in signals])}): read "
                         f"{names[signals[0]]!r}; choose another with --column"]
 
 
-def _listing(items: list[str], most: int = 12) -> str:
+def listing(items: list[str], most: int = 12) -> str:
     """Comma-separated items, the first ``most`` of them."""
     return ", ".join(items[:most]) + (f", ... ({len(items)} in all)" if len(items) > most else "")
 

@@ -507,6 +507,9 @@ def test_mat_refusals(tmp_path):
     refused(tmp_path / "none.mat", "no numeric signal")
     scipy.io.savemat(tmp_path / "nan.mat", {"x": np.array([1.0, np.nan, 2.0])})
     refused(tmp_path / "nan.mat", "1 non-finite value")
+    scipy.io.savemat(tmp_path / "many.mat", {f"v{i}": np.zeros(100) for i in range(200)})
+    message = refused(tmp_path / "many.mat", r"several signals .*\(200 in all\)")
+    assert len(message) < 400                          # the first names, not every one
     scipy.io.savemat(tmp_path / "complex.mat", {"x": np.ones(100) + 1j})
     refused(tmp_path / "complex.mat", "x holds complex numbers")
     scipy.io.savemat(tmp_path / "big.mat", {"x": np.zeros(100)})
