@@ -368,8 +368,11 @@ def diagnose_file(path: Path, model: BearingDiagnosisModel, *, geometry: Bearing
                                speed_source=source, speed_range_hz=speed_range)
     except InputError as exc:   # name the file (the signal checks do not know it), and where a
         origin = next((n for n in rec.notes if n.startswith("fs ")), None)   # refused rate came from
-        said = (f" ({origin}: if that is not the recording's rate, give {rate_option})"
-                if origin and fs_hz is None and "Hz is too low" in str(exc) else "")
+        too_low = "Hz is too low" in str(exc)
+        said = (f" (after resampling to {resample_hz:g} Hz: resample to a higher rate)"
+                if too_low and resample_hz is not None else
+                f" ({origin}: if that is not the recording's rate, give {rate_option})"
+                if too_low and origin and fs_hz is None else "")
         raise type(exc)(f"{path}: {exc}{said}") from None
 
 

@@ -48,9 +48,11 @@ def _is_trusted(type_name: str) -> bool:
 
 def load_model(path: Path) -> BearingDiagnosisModel:
     """Read a model written by :func:`save_model`; refuses files naming other types."""
+    if path.is_dir():
+        raise InputError(f"model file {path} is a folder; give the {MODEL_SUFFIX} file in it")
     if not path.is_file():
         raise InputError(f"model file {path} not found; train one with `ballpass train`")
-    if path.suffix in (".pkl", ".pickle", ".joblib"):
+    if path.suffix.lower() in (".pkl", ".pickle", ".joblib"):
         raise InputError(f"{path}: pickle/joblib model files can execute code when loaded and "
                          f"are refused; use a {MODEL_SUFFIX} file from `ballpass train`")
     try:

@@ -345,3 +345,13 @@ def test_a_rate_too_low_says_where_it_came_from(small_model_file, tmp_path, caps
         capsys.readouterr().err)
     assert main([*base, "--fs", "1000"]) == 2
     assert "from the time column" not in capsys.readouterr().err
+    from ballpass.diagnose.diagnosis import diagnose_file
+    from ballpass.diagnose.model_store import load_model
+    from ballpass.errors import InputError
+    from ballpass.simulate.catalogue import bearing_by_name
+
+    with pytest.raises(InputError, match=r"after resampling to 500 Hz: resample to a higher rate"):
+        diagnose_file(path, load_model(small_model_file), geometry=bearing_by_name("6205"), rpm=1796.0,
+                      fs_hz=12000.0, resample_hz=500.0)
+    with pytest.raises(InputError, match=r"is a folder; give the \.skops file in it"):
+        load_model(tmp_path)
