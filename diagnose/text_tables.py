@@ -184,8 +184,10 @@ def _sniff(path: Path, raw: bytes, *, complete: bool) -> tuple[_Layout, list[str
 
 
 def _is_unit_line(line: list[str], names: list[str]) -> bool:
-    """``line`` holds short unit labels ("s", "m/s^2") under a line of as many names, 2 or more."""
+    """``line`` holds short unit labels ("s", "m/s^2") under a line of as many names, 2 or more
+    (not column names such as "time" under a preamble line such as ``Date,2024-01-01``)."""
     return (len(names) == len(line) >= 2 and all(len(unit) <= 12 for unit in line)
+            and not any(_is_time_name(unit) for unit in line)
             and not any(_cell_kind(cell, mark) == "num" for cell in [*line, *names] for mark in ".,"))
 
 

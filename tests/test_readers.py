@@ -136,6 +136,16 @@ def test_preamble_lines_are_skipped(tmp_path):
     assert any("skipped 2 line(s)" in note for note in rec.notes)
 
 
+@pytest.mark.parametrize("preamble", ["Sensor,PCB\nDate,2024-01-01\n", "sep=,\n"])
+def test_a_preamble_over_the_names_is_not_taken_for_names_over_units(tmp_path, preamble):
+    """An instrument's preamble, or Excel's ``sep=`` line, above ``time,accel``: those stay the names."""
+    x = RNG.standard_normal(300)
+    body = "\n".join(f"{i / 1000:.4f},{v!r}" for i, v in enumerate(x.tolist()))
+    rec = read_recording(write(tmp_path / "pre.csv", preamble + "time,accel\n" + body + "\n"), column="accel")
+    np.testing.assert_array_equal(rec.signal, x)
+    assert rec.fs_hz == pytest.approx(1000.0)
+
+
 def test_line_of_units_under_the_names(tmp_path):
     rows = "\n".join(f"{i!r};{v!r}" for i, v in enumerate(RNG.standard_normal(30).tolist()))
     path = write(tmp_path / "units.csv", "Time;Accel\nms;g\n" + rows + "\n")
