@@ -293,7 +293,9 @@ def _read_wav(path: Path, column: str | int | None, max_samples: int) -> FileSig
     except InputError:
         raise
     except Exception as exc:
-        raise InputError(f"{path} is not a readable WAV file ({exc}); export it again as PCM WAV") from None
+        reason = "no format or data chunk" if isinstance(exc, NameError) else exc   # scipy's own slip
+        raise InputError(f"{path} is not a readable WAV file ({reason}); export it again as PCM "
+                         "WAV") from None
     if data.size == 0:
         raise InputError(f"{path} holds no samples; give the recording")
     signal, channel, notes, channels, _ = _pick_channel(path, data, column, max_samples, frames=True)

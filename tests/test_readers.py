@@ -579,6 +579,8 @@ def test_wav_refusals(tmp_path):
     data = (tmp_path / "ok.wav").read_bytes()
     (tmp_path / "cut.wav").write_bytes(data[:30])
     refused(tmp_path / "cut.wav", "not a readable WAV")
+    (tmp_path / "junk.wav").write_bytes(b"RIFF\x10\x00\x00\x00WAVE" + b"junk" * 4)
+    refused(tmp_path / "junk.wav", r"not a readable WAV file \(no format or data chunk\)")
     refused(tmp_path / "ok.wav", "above the limit", max_samples=999)
 
 
