@@ -176,38 +176,34 @@ def test_healthy_record_is_not_a_confident_fault(small_model):
     assert result.size_mm is None or result.verdict == UNCERTAIN
 
 
+def _notes_with(model, fault: str, marker: str, **record_options) -> list[str]:
+    """The notes holding ``marker`` of a 6205 record of ``fault`` (the model calling that type)."""
+    signal, fs = _record(fault, seed=5, **record_options)
+    result = diagnose_signal(signal, fs, bearing_by_name("6205"), model, rpm=1797.0)
+    assert result.fault_type == fault, result.to_text()
+    return [n for n in result.notes if marker in n]
+
+
 def test_a_healthy_call_from_a_slow_recording_says_what_it_could_not_see(small_model):
     """A sound record at 6 kHz: the 3 kHz resonance sits at Nyquist, and the call says that
     impacts were looked for only below 3000 Hz. A fault call, or the same at 12 kHz, has no note."""
     model, _ = small_model
-    geometry = bearing_by_name("6205")
-
-    def limit_notes(fault: str, fs: float) -> list[str]:
-        signal, _ = _record(fault, seed=5, fs=fs)
-        result = diagnose_signal(signal, fs, geometry, model, rpm=1797.0)
-        assert result.fault_type == fault, result.to_text()
-        return [n for n in result.notes if "impacts were looked for only" in n]
-
-    (note,) = limit_notes("healthy", 6000.0)
+    marker = "impacts were looked for only"
+    (note,) = _notes_with(model, "healthy", marker, fs=6000.0)
     assert "below 3000 Hz" in note and "up to 4500 Hz" in note
-    assert limit_notes("healthy", 12000.0) == [] and limit_notes("outer", 6000.0) == []
+    assert _notes_with(model, "healthy", marker, fs=12000.0) == []
+    assert _notes_with(model, "outer", marker, fs=6000.0) == []
 
 
 def test_a_healthy_call_from_a_short_recording_says_what_its_length_costs(small_model):
     """3 s: a weak fault's lines would stand about 5 dB lower than in 10 s; 10 s, or a fault
     call, has no such note."""
     model, _ = small_model
-    geometry = bearing_by_name("6205")
-
-    def length_notes(fault: str, duration: float) -> list[str]:
-        signal, fs = _record(fault, seed=5, duration=duration)
-        result = diagnose_signal(signal, fs, geometry, model, rpm=1797.0)
-        assert result.fault_type == fault, result.to_text()
-        return [n for n in result.notes if "can pass for healthy" in n]
-
-    (note,) = length_notes("healthy", 3.0)
+    marker = "can pass for healthy"
+    (note,) = _notes_with(model, "healthy", marker, duration=3.0)
     assert note.startswith("a 3 s recording") and "about 5 dB lower than in 10 s" in note
-    assert length_notes("healthy", 10.0) == [] and length_notes("outer", 3.0) == []
+    assert _notes_with(model, "healthy", marker, duration=10.0) == []
+    assert _notes_with(model, "outer", marker, duration=3.0) == []
 
 
 def _aperiodic_impacts(n: int, fs: float, rate_hz: float, seed: int, f0_hz: float = 3000.0,
