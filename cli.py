@@ -299,15 +299,15 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
     if args.model:
         _model_from_args(args)
     several = len(args.files) > 1 or every_column
-    planned: list[DiagnosisTask | InputError] = []     # in the order given: tasks, refusals
+    planned: list[DiagnosisTask | tuple[Path, InputError]] = []    # in the order given
     for path in args.files:
         try:
             planned += _diagnosis_tasks(path, args, given, every_column)
         except InputError as exc:
             if not several:
                 raise
-            planned.append(exc)
-    tasks = [t for t in planned if not isinstance(t, InputError)]
+            planned.append((path, exc))
+    tasks = [t for t in planned if isinstance(t, DiagnosisTask)]
     plots = iter(_plot_paths(args.plot, tasks, every_column, args.force) if args.plot else ())
     options = {"fs_hz": args.fs, "baseline_path": args.baseline, "baseline_fs_hz": args.baseline_fs,
                "tacho": args.tacho, "pulses_per_rev": args.ppr, "speed_column": args.speed_column}
@@ -316,12 +316,14 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
         delayed(_diagnose_task)(args.model, task, options) for task in tasks))
     failed = 0
     for entry in planned:
-        if isinstance(entry, InputError):
-            failed += _report_failure(entry, several)
+        if not isinstance(entry, DiagnosisTask):           # (path, refusal)
+            failed += _report_failure(entry[1], several, str(entry[0]), args.json)
             continue
         result, plot = next(results), next(plots, None)
         if isinstance(result, InputError):
-            failed += _report_failure(result, several, f" (column {entry.column})" if every_column else "")
+            column = f" [{entry.column}]" if every_column else ""
+            failed += _report_failure(result, several, f"{entry.path}{column}", args.json,
+                                      f" (column {entry.column})" if every_column else "")
             continue
         if every_column:
             result.source = f"{entry.path} [{entry.column}]"
@@ -417,11 +419,14 @@ def _diagnose_task(model_path: Path | None, task: DiagnosisTask, options: dict):
         return exc
 
 
-def _report_failure(exc: InputError, several: bool, where: str = "") -> int:
-    """One bad recording among several is reported and skipped (1 counted); a lone one raises."""
+def _report_failure(exc: InputError, several: bool, source: str, as_json: bool, where: str = "") -> int:
+    """One bad recording among several is reported and skipped (1 counted), with ``--json`` also
+    as an object ``{"source", "error"}`` in the output; a lone one raises."""
     if not several:
         raise exc
     print(f"error: {exc}{where}", file=sys.stderr)   # one bad file does not stop the others
+    if as_json:
+        print(json_text({"source": source, "error": str(exc)}, sort_keys=True), flush=True)
     return 1
 
 

@@ -355,3 +355,15 @@ def test_a_rate_too_low_says_where_it_came_from(small_model_file, tmp_path, caps
                       fs_hz=12000.0, resample_hz=500.0)
     with pytest.raises(InputError, match=r"is a folder; give the \.skops file in it"):
         load_model(tmp_path)
+
+
+def test_json_gives_one_object_per_file_a_refused_one_included(outer_csv, small_model_file, tmp_path, capsys):
+    missing = tmp_path / "gone.csv"
+    argv = ["diagnose", str(outer_csv), str(missing), "--model", str(small_model_file), "--json"]
+    assert main(argv) == 2
+    captured = capsys.readouterr()
+    first, second = (json.loads(line) for line in captured.out.splitlines())
+    assert first["verdict"] == "outer"
+    assert second == {"source": str(missing),
+                      "error": f"{missing} does not exist; check the file name and folder"}
+    assert captured.err.strip() == f"error: {second['error']}"
