@@ -295,8 +295,10 @@ def test_one_bad_file_does_not_stop_the_others(files, small_model_file, capsys):
             small_model_file, "--fs", FS, "--rpm", RPM, "--bearing", "6205", "--json"]
     code, out, err = run(argv, capsys)
     assert code == 2 and "Traceback" not in err
-    assert [json.loads(line)["source"] for line in out.splitlines()] == [str(files["outer.npy"]),
-                                                                         str(files["healthy.npy"])]
+    objects = [json.loads(line) for line in out.splitlines()]      # one per file, in order
+    assert [o["source"] for o in objects] == [str(files[name]) for name in
+                                              ("outer.npy", "constant.npy", "healthy.npy")]
+    assert "verdict" in objects[0] and "verdict" in objects[2] and "constant" in objects[1]["error"]
     (line,) = err.strip().splitlines()
     assert str(files["constant.npy"]) in line and "constant" in line
     assert run([*argv, "--jobs", "2"], capsys) == (code, out, err)    # the same from two workers
