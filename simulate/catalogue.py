@@ -112,6 +112,8 @@ def parse_geometry(text: str) -> BearingGeometry:
         if not sep or key not in _GEOMETRY_KEYS:
             raise InputError(f"bad geometry item {item!r}; expected {GEOMETRY_HELP}")
         field_name, factor = _GEOMETRY_KEYS[key]
+        if field_name in values:
+            raise InputError(f"geometry key {key!r} is given twice in {text!r}; give each once")
         try:
             number = float(raw)
         except ValueError:

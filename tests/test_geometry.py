@@ -122,6 +122,7 @@ def test_parse_geometry_units_are_mm_degrees_um():
         ("balls=9.5,d=7.94,D=39.04", "integer"),
         ("balls=9,d=40,D=39.04", "smaller than the pitch"),
         ("balls=30,d=7.94,D=39.04", "do not fit"),
+        ("balls=9,d=7.94,D=39.04,d=8", "key 'd' is given twice"),
     ],
 )
 def test_parse_geometry_errors(text, fragment):
