@@ -139,10 +139,16 @@ def check_recording_holds(geometry: BearingGeometry, shaft_hz: float, fs_hz: flo
     """Refuse a recording (``fs_hz`` Hz, ``duration_s`` s) that cannot show the fault lines of a
     shaft at ``shaft_hz`` (Hz), analysed time-scaled by ``scale`` in ``window_s`` windows."""
     check_rate(fs_hz, top_line_order(geometry) * shaft_hz, "sampling rate", "record at that rate or higher")
+    slowest_hz = slowest_shaft_hz(geometry, window_s)
+    if shaft_hz * scale < slowest_hz * (1 - 1e-9):     # the scale capped by the recording's rate
+        raise InputError(
+            f"at {shaft_hz * 60:.3g} rpm the shaft is too slow to analyse at {fs_hz:g} Hz: slowed down as "
+            f"far as that rate allows (x{scale:.3g}), its fault lines still sit too close to their "
+            f"sidebands; the slowest speed it allows is {slowest_hz / scale * 60:.3g} rpm (check --rpm)")
     need_s = window_s * scale
     if scale > 1.0 and duration_s < need_s:
         raise InputError(
-            f"at {shaft_hz * 60:.0f} rpm the {geometry.name} fault lines are too close to separate "
+            f"at {shaft_hz * 60:.3g} rpm the {geometry.name} fault lines are too close to separate "
             f"in {duration_s:.3g} s: windows of {need_s:.3g} s are needed; record at least that long")
 
 

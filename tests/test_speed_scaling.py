@@ -85,6 +85,15 @@ def test_a_slow_shaft_needs_a_record_as_long_as_a_scaled_window():
         diagnose_signal(x, 12_000.0, GEOMETRY, load_default_model(), rpm=30.0)
 
 
+def test_a_shaft_slower_than_the_rate_can_scale_is_refused_with_the_slowest_it_allows():
+    """Below about 0.6 rpm at 12 kHz the scale is capped by the rate: the refusal says so (and
+    not that a longer record would do), whatever the record's length."""
+    x = np.random.default_rng(0).standard_normal(round(20 * 12_000.0))
+    with pytest.raises(InputError, match=r"at 0.5 rpm the shaft is too slow to analyse at 12000 Hz: .* "
+                                         r"the slowest speed it allows is 0.6\d* rpm"):
+        diagnose_signal(x, 12_000.0, GEOMETRY, load_default_model(), rpm=0.5)
+
+
 def test_a_fast_shaft_still_needs_the_rate_its_lines_need():
     x = _record("inner", 6000.0, 9_000.0, 3.0, 2500.0)
     with pytest.raises(InputError, match=r"sampling rate 9000 Hz is too low .* needs at least"):
