@@ -447,11 +447,12 @@ def _trailing_blank_lines(path: Path, encoding: str) -> int:
     """How many blank lines end the file (read from its last :data:`TAIL_BYTES`)."""
     size = path.stat().st_size
     with open(path, "rb") as f:
+        bom = f.read(2)                           # the byte order of a UTF-16 file is at its start
         f.seek(max(0, size - TAIL_BYTES))
         raw = f.read()
     if encoding == "utf-16":
         raw = raw[len(raw) % 2:]
-        codec = "utf-16-be" if raw[:2] == codecs.BOM_UTF16_BE else "utf-16-le"
+        codec = "utf-16-be" if bom == codecs.BOM_UTF16_BE else "utf-16-le"
     else:
         codec = encoding
     lines = _LINE_BREAK.split(raw.decode(codec, errors="replace"))

@@ -284,6 +284,11 @@ def test_blank_lines_inside_the_samples_are_refused_and_at_the_end_ignored(tmp_p
     refused(inside, r"2 row\(s\) with missing or non-finite values or blank lines, the first at line 302")
     end = write(tmp_path / "end.csv", "accel\n" + "\n".join(values) + "\n\n\n  \n")
     np.testing.assert_array_equal(read_recording(end, fs_hz=1000.0).signal, samples)
+    long_values = [repr(v) for v in RNG.standard_normal(20000).tolist()]      # beyond the tail read
+    for bom, codec in ((b"\xfe\xff", "utf-16-be"), (b"\xff\xfe", "utf-16-le")):
+        utf16 = tmp_path / f"{codec}.csv"
+        utf16.write_bytes(bom + ("accel\n" + "\n".join(long_values) + "\n\n\n").encode(codec))
+        assert read_recording(utf16, fs_hz=1000.0).signal.size == 20000
 
 
 @pytest.mark.parametrize(("text", "line"), [("time,accel\n0,1\n1,2\n2\n3,4\n", 4),
