@@ -47,7 +47,7 @@ from .order_tracking import (
     pulse_times,
     speed_marks,
 )
-from .preprocess import ANALYSIS_FS_HZ, rational_ratio
+from .preprocess import ANALYSIS_FS_HZ, RateTooLow, rational_ratio
 from .readers import read_recording
 from .signal_checks import WHITE_FLATNESS, check_signal, spectral_flatness
 from .speed_scaling import check_recording_holds, in_real_time, resonance_scale, time_scale
@@ -368,7 +368,7 @@ def diagnose_file(path: Path, model: BearingDiagnosisModel, *, geometry: Bearing
                                speed_source=source, speed_range_hz=speed_range)
     except InputError as exc:   # name the file (the signal checks do not know it), and where a
         origin = next((n for n in rec.notes if n.startswith("fs ")), None)   # refused rate came from
-        too_low = "Hz is too low" in str(exc)
+        too_low = isinstance(exc, RateTooLow)
         said = (f" (after resampling to {resample_hz:g} Hz: resample to a higher rate)"
                 if too_low and resample_hz is not None else
                 f" ({origin}: if that is not the recording's rate, give {rate_option})"

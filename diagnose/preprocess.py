@@ -82,6 +82,10 @@ def _first_indices(mask: NDArray[np.bool_], limit: int = 5) -> str:
     return text + (f" (and {idx.size - limit} more)" if idx.size > limit else "")
 
 
+class RateTooLow(InputError):
+    """A sampling rate (the recording's, or one resampled to) that cannot show the fault lines."""
+
+
 def required_rate_hz(highest_line_hz: ArrayLike) -> NDArray[np.float64]:
     """The lowest sampling rate (Hz) that can show envelope lines up to ``highest_line_hz``.
 
@@ -103,13 +107,13 @@ def check_rate(
     fs_hz: float, highest_line_hz: ArrayLike, what: str = "sampling rate",
     fix: str = "record at a higher rate, or read fewer harmonics",
 ) -> None:
-    """Raise InputError if ``fs_hz`` cannot show envelope lines up to ``highest_line_hz``.
+    """Raise :class:`RateTooLow` if ``fs_hz`` cannot show envelope lines up to ``highest_line_hz``.
 
     The message names ``what`` rate failed, the rate needed (Hz) and ``fix``.
     """
     need = float(np.max(required_rate_hz(highest_line_hz)))
     if fs_hz < need:
-        raise InputError(
+        raise RateTooLow(
             f"{what} {fs_hz:g} Hz is too low for these fault lines: envelope analysis up to "
             f"{float(np.max(highest_line_hz)):.0f} Hz needs at least {need:.0f} Hz ({fix})"
         )
