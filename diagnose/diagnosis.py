@@ -367,12 +367,11 @@ def diagnose_file(path: Path, model: BearingDiagnosisModel, *, geometry: Bearing
                                baseline=baseline, baseline_fs_hz=baseline_fs, notes=notes,
                                speed_source=source, speed_range_hz=speed_range)
     except InputError as exc:   # name the file (the signal checks do not know it), and where a
-        origin = next((n for n in rec.notes if n.startswith("fs ")), None)   # refused rate came from
-        too_low = isinstance(exc, RateTooLow)
+        too_low = isinstance(exc, RateTooLow)   # refused rate came from
         said = (f" (after resampling to {resample_hz:g} Hz: resample to a higher rate)"
                 if too_low and resample_hz is not None else
-                f" ({origin}: if that is not the recording's rate, give {rate_option})"
-                if too_low and origin and fs_hz is None else "")
+                f" (fs {rec.fs_hz:.6g} Hz from {rec.fs_origin}: if that is not the recording's rate, "
+                f"give {rate_option})" if too_low and rec.fs_origin else "")
         raise type(exc)(f"{path}: {exc}{said}") from None
 
 
@@ -384,8 +383,9 @@ def _read_rated(path: Path, fs_hz: float | None, column: str | int | None, optio
         written = sidecar_metadata(path).get("fs_hz")
         if not isinstance(written, int | float) or not math.isfinite(written) or written <= 0:
             raise InputError(f"{path}: the sampling rate is unknown; give it with {option}")
-        note = f"fs {written:g} Hz from {path.with_suffix('.json').name}"
-        rec = dataclasses.replace(rec, fs_hz=float(written), notes=(*rec.notes, note))
+        origin = path.with_suffix(".json").name
+        rec = dataclasses.replace(rec, fs_hz=float(written), fs_origin=origin,
+                                  notes=(*rec.notes, f"fs {written:g} Hz from {origin}"))
     return rec
 
 

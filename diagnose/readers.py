@@ -40,6 +40,8 @@ _MAT_NUMERIC = frozenset({"double", "single", "int8", "uint8", "int16", "uint16"
                           "uint64"})
 _MAT_SIGNAL_WORDS = ("vib", "acc")
 """Words in a MATLAB variable's name that mark it as the accelerometer signal among several."""
+_TIME_CHANNEL = "channel 0, read as time in seconds"
+"""Where the rate of an array whose first channel rises evenly comes from."""
 _MAT_FS_NAMES = frozenset({"fs", "fs_hz", "sr", "fsamp", "fsample", "sample_rate", "samplerate",
                            "sampling_rate", "samplingrate", "sampling_frequency"})
 
@@ -68,6 +70,9 @@ class Recording:
     stored_rpm : tuple of (str, float) or None
         A shaft speed the file stores (a MATLAB scalar ``*RPM`` variable, e.g. CWRU's
         ``X105RPM``): its name and value, rpm.
+    fs_origin : str or None
+        Where the rate was read, when it came from the file (e.g. "the WAV header"); None when
+        the caller gave it or nothing did.
     """
 
     signal: np.ndarray
@@ -78,6 +83,7 @@ class Recording:
     notes: tuple[str, ...] = ()
     channels: tuple[str, ...] = ()
     stored_rpm: tuple[str, float] | None = None
+    fs_origin: str | None = None
 
     @property
     def duration_s(self) -> float | None:
@@ -132,7 +138,7 @@ def read_recording(path: str | Path, *, fs_hz: float | None = None, column: str 
                                 max_bytes=max_text_bytes)
     fs, fs_notes = _resolve_fs(path, fs_hz, found.fs_hz)
     return Recording(found.signal, fs, str(path), found.column, kind, (*notes, *found.notes, *fs_notes),
-                     found.channels, found.stored_rpm)
+                     found.channels, found.stored_rpm, found.fs_origin if fs_hz is None else None)
 
 
 # ----------------------------------------------------------------------------- file and format
@@ -275,7 +281,8 @@ def _read_npy(path: Path, column: str | int | None, max_samples: int) -> FileSig
         raise InputError(f"{path} holds an empty array (shape {array.shape}); save the recorded samples")
     signal, channel, notes, channels, time_fs_hz = _pick_channel(path, array, column, max_samples)
     _refuse_nonfinite(path, signal)
-    return FileSignal(signal, channel, time_fs_hz, tuple(notes), channels)
+    return FileSignal(signal, channel, time_fs_hz, tuple(notes), channels,
+                      fs_origin=_TIME_CHANNEL if time_fs_hz else None)
 
 
 def _read_wav(path: Path, column: str | int | None, max_samples: int) -> FileSignal:
@@ -309,7 +316,7 @@ def _read_wav(path: Path, column: str | int | None, max_samples: int) -> FileSig
         notes.append(f"{_wav_sample_bits(path) or bits}-bit PCM scaled to full scale = 1 (relative units)")
     _refuse_nonfinite(path, signal)
     notes.append(f"fs {fs} Hz from the WAV header")
-    return FileSignal(signal, channel, float(fs), tuple(notes), channels)
+    return FileSignal(signal, channel, float(fs), tuple(notes), channels, fs_origin="the WAV header")
 
 
 def _wav_sample_bits(path: Path) -> int | None:
@@ -350,12 +357,14 @@ def _read_mat(path: Path, column: str | int | None, max_samples: int) -> FileSig
     signal, index, channel_notes, _, time_fs_hz = _pick_channel(path, array, channel, max_samples)
     _refuse_nonfinite(path, signal)
     notes += channel_notes
-    fs_hz = _mat_fs(path, entries, load, notes) or time_fs_hz
+    stored_fs = _mat_fs(path, entries, load, notes)
+    fs_hz, fs_origin = ((stored_fs[1], f"the variable {stored_fs[0]}") if stored_fs else
+                        (time_fs_hz, _TIME_CHANNEL if time_fs_hz else None))
     speed = _mat_scalar(path, entries, load, lambda name: name.lower().endswith("rpm"))
     label = name if np.squeeze(array).ndim == 1 else f"{name}:{index}"
     channels = tuple(f"{var}:{i}" if min(shape) > 1 else var
                      for var, shape in candidates.items() for i in range(min(shape)))
-    return FileSignal(signal, label, fs_hz, tuple(notes), channels, speed)
+    return FileSignal(signal, label, fs_hz, tuple(notes), channels, speed, fs_origin)
 
 
 def _loadmat_variable(path: Path, name: str) -> np.ndarray:
@@ -478,7 +487,8 @@ def _read_tdms(path: Path, column: str | int | None, max_samples: int) -> FileSi
     if isinstance(step, numbers.Real) and step > 0:
         fs_hz = 1.0 / float(step)
         notes.append(f"fs {fs_hz:.6g} Hz from the channel's wf_increment")
-    return FileSignal(signal, name, fs_hz, tuple(notes), tuple(candidates))
+    return FileSignal(signal, name, fs_hz, tuple(notes), tuple(candidates),
+                      fs_origin="the channel's wf_increment" if fs_hz else None)
 
 
 def _tdms_class(channel) -> str:
@@ -529,13 +539,13 @@ def _names_part(variable: str, part: str) -> bool:
     return variable.endswith((f".{part}", f"/{part}", f"_{part}")) or f"({part})" in variable
 
 
-def _mat_fs(path: Path, entries, load, notes: list[str]) -> float | None:
-    """The sampling rate stored in a scalar variable such as ``fs`` or ``Fs``, if there is one."""
+def _mat_fs(path: Path, entries, load, notes: list[str]) -> tuple[str, float] | None:
+    """The variable and sampling rate (Hz) stored in a scalar such as ``fs`` or ``Fs``, if there
+    is one."""
     found = _mat_scalar(path, entries, load, lambda name: name.lower() in _MAT_FS_NAMES)
-    if found is None:
-        return None
-    notes.append(f"fs {found[1]:.6g} Hz from the variable {found[0]}")
-    return found[1]
+    if found is not None:
+        notes.append(f"fs {found[1]:.6g} Hz from the variable {found[0]}")
+    return found
 
 
 def _mat_scalar(path: Path, entries, load, wanted) -> tuple[str, float] | None:

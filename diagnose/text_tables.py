@@ -58,8 +58,9 @@ _TIME_UNITS = ((re.compile(r"(?<![a-z])(ms|msec|millisec\w*)(?![a-z])"), 1e-3, "
 
 class FileSignal(NamedTuple):
     """One signal read from a file: the samples, its column or channel, the rate the file gives,
-    notes, every signal the file holds (as ``--column`` values; empty: just this one), and a
-    shaft speed the file stores (name, rpm), if any."""
+    notes, every signal the file holds (as ``--column`` values; empty: just this one), a shaft
+    speed the file stores (name, rpm), if any, and where in the file the rate was read (a phrase
+    such as "the WAV header"; None without a rate)."""
 
     signal: np.ndarray
     column: str
@@ -67,6 +68,7 @@ class FileSignal(NamedTuple):
     notes: tuple[str, ...]
     channels: tuple[str, ...] = ()
     stored_rpm: tuple[str, float] | None = None
+    fs_origin: str | None = None
 
 
 @dataclass(frozen=True)
@@ -127,11 +129,13 @@ def read_text_table(path: Path, *, column: str | int | None, fs_given: bool, max
     frame = _parse(path, layout, usecols, names, max_samples)
     values = frame[value].to_numpy(dtype=np.float64)
     notes = [*notes, *role_notes, *pick_notes]
-    fs_hz = None
+    fs_hz = origin = None
     if time_col is not None:
+        origin = f"the time column {names[time_col]!r}"
         fs_hz = _fs_from_time(path, layout, frame[time_col].to_numpy() * scale, names[time_col], fs_given,
                               notes)
-    return FileSignal(values, names[value], fs_hz, tuple(notes), tuple(names[j] for j in signals))
+    return FileSignal(values, names[value], fs_hz, tuple(notes), tuple(names[j] for j in signals),
+                      fs_origin=origin if fs_hz is not None else None)
 
 
 def _megabytes(n_bytes: int) -> str:

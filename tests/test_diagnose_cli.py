@@ -345,6 +345,11 @@ def test_a_rate_too_low_says_where_it_came_from(small_model_file, tmp_path, caps
         capsys.readouterr().err)
     assert main([*base, "--fs", "1000"]) == 2
     assert "from the time column" not in capsys.readouterr().err
+    matrix = tmp_path / "ms.npy"             # the same [time, accel] as an array: its time channel
+    np.save(matrix, np.column_stack([np.arange(x.size) / 12.0, x]))
+    assert main(["diagnose", str(matrix), *base[2:]]) == 2
+    assert "(fs 12 Hz from channel 0, read as time in seconds: if that is not the recording's rate" in (
+        capsys.readouterr().err)
     from ballpass.diagnose.diagnosis import diagnose_file
     from ballpass.diagnose.model_store import load_model
     from ballpass.errors import InputError

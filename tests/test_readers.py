@@ -67,7 +67,8 @@ def test_time_column_gives_fs_for_every_separator(tmp_path, sep, header):
     lines = ([f"time{sep}accel"] if header else []) + rows
     rec = read_recording(write(tmp_path / "t.csv", "\n".join(lines) + "\n"))
     np.testing.assert_array_equal(rec.signal, x)
-    assert rec.fs_hz == pytest.approx(fs, rel=1e-9)
+    assert rec.fs_hz == pytest.approx(fs, rel=1e-9) and rec.fs_origin == ("the time column 'time'" if header
+                                                                           else "the time column '0'")
     assert any("time column" in note for note in rec.notes)
 
 
@@ -208,6 +209,7 @@ def test_fs_given_overrides_the_time_column_and_says_so(tmp_path):
     path = write(tmp_path / "t.csv", "time,accel\n0,5\n0.001,6\n0.002,7\n")
     rec = read_recording(path, fs_hz=500)
     assert rec.fs_hz == 500 and any("the file says 1000 Hz" in note for note in rec.notes)
+    assert rec.fs_origin is None            # the rate given is the caller's, not the file's
 
 
 def test_unknown_extension_read_as_text(tmp_path):
@@ -416,6 +418,7 @@ def test_a_time_channel_gives_the_rate_and_the_next_channel_is_read(tmp_path):
         np.testing.assert_array_equal(rec.signal, signal)
         assert rec.fs_hz == pytest.approx(20480.0, rel=1e-9)
         assert any("rises evenly: read as time" in note for note in rec.notes)
+        assert rec.fs_origin == "channel 0, read as time in seconds"
         np.testing.assert_array_equal(read_recording(tmp_path / name, column=1).signal, signal)
     np.save(tmp_path / "given.npy", table)
     assert read_recording(tmp_path / "given.npy", fs_hz=20480.0).fs_hz == 20480.0
@@ -478,7 +481,7 @@ def test_mat_single_vector_matrix_channels_and_fs_variable(tmp_path):
     scipy.io.savemat(tmp_path / "one.mat", {"vib": x, "Fs": 20000.0, "label": "run 3"})
     rec = read_recording(tmp_path / "one.mat")
     np.testing.assert_array_equal(rec.signal, x)
-    assert rec.fs_hz == 20000 and rec.column == "vib"
+    assert rec.fs_hz == 20000 and rec.column == "vib" and rec.fs_origin == "the variable Fs"
     scipy.io.savemat(tmp_path / "m.mat", {"data": m, "other": x})
     np.testing.assert_array_equal(read_recording(tmp_path / "m.mat", column="data:1").signal, m[:, 1])
     message = refused(tmp_path / "m.mat", "several signals")
@@ -557,7 +560,7 @@ def test_wav_scaled_to_full_scale_with_header_rate(tmp_path, dtype, full_scale, 
     wavfile.write(tmp_path / "a.wav", 44100, raw)
     rec = read_recording(tmp_path / "a.wav")
     np.testing.assert_array_equal(rec.signal, (raw[:, 0].astype(np.float64) - offset) / full_scale)
-    assert rec.fs_hz == 44100 and rec.format == "wav"
+    assert rec.fs_hz == 44100 and rec.format == "wav" and rec.fs_origin == "the WAV header"
     assert np.all(np.abs(rec.signal) <= 1.0)
     right = read_recording(tmp_path / "a.wav", column=1, fs_hz=44100)
     np.testing.assert_array_equal(right.signal, (raw[:, 1].astype(np.float64) - offset) / full_scale)
