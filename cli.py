@@ -652,7 +652,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _run(argv: Sequence[str]) -> int:
     try:
-        args = build_parser().parse_args(argv)
+        args, unknown = build_parser().parse_known_args(argv)
+        if unknown:   # named for the subcommand they were given to, as its other usage errors are
+            raise InputError(f"ballpass {args.command}: unrecognized arguments: {' '.join(unknown)} "
+                             "(see --help)")
         return args.func(args)
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)
