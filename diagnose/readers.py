@@ -151,6 +151,9 @@ def _head(path: Path) -> bytes:
             with open(path, "rb") as f:
                 return f.read(512)
     except FileNotFoundError:
+        if str(path) == "-":
+            raise InputError("- (standard input) is not read; save the recording to a file and give its "
+                             "name") from None
         raise InputError(f"{path} does not exist; check the file name and folder") from None
     except (OSError, ValueError) as exc:   # permissions, a NUL in the name, a name too long...
         reason = getattr(exc, "strerror", None) or str(exc)

@@ -233,8 +233,10 @@ def test_480k_line_csv_reads_fast(tmp_path):
 
 # ----------------------------------------------------------------------------- bad text input
 
-def test_missing_file_folder_and_empty_file(tmp_path):
+def test_missing_file_folder_and_empty_file(tmp_path, monkeypatch):
     refused(tmp_path / "nope.csv", "does not exist")
+    monkeypatch.chdir(tmp_path)
+    refused(Path("-"), r"standard input\) is not read; save the recording to a file")
     assert "cannot open" not in refused(tmp_path, "is a folder; give a recording file")
     (tmp_path / "empty.csv").touch()
     assert "cannot open" not in refused(tmp_path / "empty.csv", r"is empty \(0 bytes\)")
