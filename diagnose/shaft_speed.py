@@ -245,12 +245,13 @@ def _line_db(x, fs_hz, shaft_hz, harmonics, log_ratio) -> NDArray[np.float64]:
     return nearest * _DB_PER_NEPER
 
 
-def read_shaft_speed(signal: NDArray[np.float64], fs_hz: float,
-                     nominal_hz: float) -> tuple[float, NDArray[np.float64]]:
-    """One record's (shape (T,)) shaft frequency (Hz) refined near ``nominal_hz``, and the
-    prominence (dB) of its :data:`SHAFT_HARMONICS` harmonics, from one spectrum."""
+def read_shaft_speed(signal: NDArray[np.float64], fs_hz: float, nominal_hz: float,
+                     tolerance: float = SPEED_TOLERANCE) -> tuple[float, NDArray[np.float64]]:
+    """One record's (shape (T,)) shaft frequency (Hz) refined within ``tolerance`` (relative)
+    of ``nominal_hz``, and the prominence (dB) of its :data:`SHAFT_HARMONICS` harmonics, from
+    one spectrum."""
     x = as_records(signal)
-    shaft, lines_db = _comb_near(x, fs_hz, nominal_hz, SPEED_TOLERANCE, _log_prominence(x))
+    shaft, lines_db = _comb_near(x, fs_hz, nominal_hz, tolerance, _log_prominence(x))
     return float(shaft[0]), lines_db[0]
 
 

@@ -1,12 +1,16 @@
 """The shaft speed a diagnosis uses, and what the recording's shaft lines say about it.
 
-A speed given (``--rpm``, a stored speed) is used as given; the shaft-harmonic comb of the first
-:data:`SHAFT_LINES_MAX_S` of the recording is read to note when it clearly sits elsewhere
-(:func:`resolve_speed`), to order-track the recording on one of its shaft lines when they show
-the speed wandering (:func:`follow_speed_changes`), and to warn when it moves during a
-recording that could not be tracked (:func:`speed_drift_warning`). ``--rpm auto`` estimates the
-speed from that comb and doubts it when too few harmonics stand out
-(:mod:`~ballpass.diagnose.shaft_speed`).
+A speed given (``--rpm``, a stored speed) is checked against the shaft-harmonic comb of the
+first :data:`SHAFT_LINES_MAX_S` of the recording (:func:`resolve_speed`). It is used as given
+when a clear comb sits on it, or when none stands out nearby; a clear comb elsewhere within
+the +-5 % a nameplate speed may be off (slip) is used instead, and one further off, up to
+:data:`SPEED_SEARCH_WIDE`, doubts the diagnosis, as its fault lines were searched in the wrong
+place. The comb is also read to order-track the recording on one of its shaft lines when they
+show the speed wandering (:func:`follow_speed_changes`), and to warn when it moves during a
+recording that could not be tracked (:func:`speed_drift_warning`). ``--rpm auto`` estimates
+the speed from that comb and doubts it when too few harmonics stand out, or when the comb lies
+on the electrical line frequency (:mod:`~ballpass.diagnose.shaft_speed`). A comb on the line
+frequency is never taken for the shaft's: hum fills every harmonic of 50 or 60 Hz.
 """
 
 from __future__ import annotations
@@ -19,6 +23,7 @@ import numpy as np
 from ..errors import InputError
 from ..simulate.geometry import BearingGeometry
 from ..simulate.kinematics import fault_orders
+from .electrical_lines import LINE_FREQUENCIES_HZ, LINE_FREQUENCY_RANGE
 from .shaft_speed import (
     MIN_SHAFT_LINES,
     SHAFT_HARMONICS,
@@ -32,7 +37,11 @@ from .shaft_tracking import track_shaft_harmonic
 SHAFT_LINES_MAX_S = 30.0
 """Length of recording (s) whose shaft lines are read."""
 SPEED_HINT_OFFSET = 0.005
-"""Relative offset of the signal's shaft lines from the given speed worth a note (0.5 %)."""
+"""Relative range (0.5 %) about a given speed within which a clear shaft comb confirms it."""
+SPEED_SEARCH_WIDE = 0.15
+"""Relative range searched about a given speed (+-15 %) for a clear shaft comb beyond the
++-5 % of :data:`~ballpass.diagnose.shaft_speed.SPEED_TOLERANCE`, when none stands out within
+it: a synchronous or nameplate speed on a drive or a small motor can be that far off."""
 SPEED_DRIFT = 0.01
 """Relative change of the shaft speed within a recording worth a warning (1 %: the fifth
 harmonic of a fault line then moves by several times its width)."""
@@ -48,14 +57,12 @@ class SpeedUnreadable(InputError):
 
 @dataclass(frozen=True)
 class Speed:
-    """The shaft frequency used (Hz), where it came from, why it is doubtful (if it is), a
-    note when the signal's shaft lines sit at another speed than the one given, and the lowest
-    and highest speed (Hz) over the record of one order-tracked to it."""
+    """The shaft frequency used (Hz), where it came from, why it is doubtful (if it is), and the
+    lowest and highest speed (Hz) over the record of one order-tracked to it."""
 
     shaft_hz: float
     source: str
     doubt: str | None = None
-    hint: str | None = None
     range_hz: tuple[float, float] | None = None
 
 
@@ -64,9 +71,10 @@ def resolve_speed(signal: np.ndarray, fs_hz: float, rpm: float | str | None,
                   geometry: BearingGeometry | None = None) -> Speed:
     """The shaft speed from ``rpm`` (a number, "auto" to estimate it, or None: refused); the
     shaft lines are read from the first :data:`SHAFT_LINES_MAX_S` of ``signal``. ``given_as``
-    says where a number came from, ``range_hz`` the speed range (Hz) of a recording already
-    order-tracked to it; an estimate is checked against the combs of the bearing ``geometry``
-    (:func:`~ballpass.diagnose.shaft_speed.estimate_shaft_speed`)."""
+    says where a number came from (it is checked against the shaft lines, :func:`_given_speed`),
+    ``range_hz`` the speed range (Hz) of a recording already order-tracked to it (its speed is
+    measured: used as it is); an estimate is checked against the combs of the bearing
+    ``geometry`` (:func:`~ballpass.diagnose.shaft_speed.estimate_shaft_speed`)."""
     if rpm is None:
         raise InputError("give the shaft speed with --rpm RPM, or --rpm auto to estimate it")
     head = signal[:round(SHAFT_LINES_MAX_S * fs_hz)]
@@ -76,7 +84,9 @@ def resolve_speed(signal: np.ndarray, fs_hz: float, rpm: float | str | None,
     if not (math.isfinite(rpm) and 0 < rpm <= MAX_RPM):
         raise InputError(f"shaft speed {rpm:g} rpm is not plausible; give --rpm in rpm "
                          f"(0 < rpm <= {MAX_RPM})")
-    return Speed(rpm / 60.0, given_as, hint=_speed_hint(head, fs_hz, rpm / 60.0), range_hz=range_hz)
+    if range_hz is not None:
+        return Speed(rpm / 60.0, given_as, range_hz=range_hz)
+    return _given_speed(head, fs_hz, rpm / 60.0, given_as)
 
 
 def _estimated_speed(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry | None) -> Speed:
@@ -95,6 +105,7 @@ def _estimated_speed(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry
         source += (f", behind a stronger comb at {found.behind_comb_order:.2f} orders, the "
                    "bearing's own")
     doubt = None
+    mains = _line_frequency_of(shaft)
     if seen < MIN_SHAFT_LINES:
         doubt = (f"the shaft speed could not be read from the signal (only {seen} of {total} "
                  f"harmonics of {shaft * 60:.0f} rpm stand out); give --rpm")
@@ -102,21 +113,56 @@ def _estimated_speed(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry
         doubt = (f"the shaft speed is ambiguous: the comb read at {shaft * 60:.0f} rpm could be "
                  f"{found.rival_comb} of a shaft at {found.rival_hz * 60:.0f} rpm, whose own lines "
                  "stand out too; give --rpm")
+    elif mains is not None:
+        doubt = (f"the comb read at {shaft * 60:.0f} rpm lies on the {mains:g} Hz line frequency: it may "
+                 "be electrical hum (which fills every harmonic of it), not the shaft; give --rpm")
     return Speed(shaft, source, doubt)
 
 
-def _speed_hint(signal: np.ndarray, fs_hz: float, given_hz: float) -> str | None:
-    """A note if the shaft harmonics clearly sit more than :data:`SPEED_HINT_OFFSET` from the
-    given speed (Hz), within the range the refinement searches; the given speed is still used."""
-    if not _comb_fits(fs_hz, given_hz):
+def _given_speed(signal: np.ndarray, fs_hz: float, given_hz: float, given_as: str) -> Speed:
+    """The given speed (Hz), checked against the shaft combs of ``signal``
+    (:func:`_clear_comb`): kept when one sits within :data:`SPEED_HINT_OFFSET` (or the comb's
+    resolution) of it or when none stands out within ``SPEED_TOLERANCE``; else the speed of
+    the one within it, named as read from the shaft lines. With none there, one further off
+    (up to :data:`SPEED_SEARCH_WIDE`) doubts the given speed, which the fault-line search
+    cannot then allow for."""
+    resolution = 2.0 * fs_hz / len(signal) / SHAFT_HARMONICS      # two steps of the comb's, Hz
+    confirm = max(SPEED_HINT_OFFSET, resolution / given_hz)
+    if _clear_comb(signal, fs_hz, given_hz, confirm) is not None:
+        return Speed(given_hz, given_as)
+    near = _clear_comb(signal, fs_hz, given_hz, SPEED_TOLERANCE)
+    if near is not None and abs(near / given_hz - 1.0) >= confirm:
+        return Speed(near, f"read from its shaft harmonics, {near / given_hz - 1.0:+.1%} from the "
+                           f"{given_hz * 60:.0f} rpm {given_as}")
+    far = None if near is not None else _clear_comb(signal, fs_hz, given_hz, SPEED_SEARCH_WIDE)
+    if far is None or abs(far / given_hz - 1.0) <= SPEED_TOLERANCE:
+        return Speed(given_hz, given_as)
+    return Speed(given_hz, given_as, doubt=(
+        f"the shaft harmonics sit at {far * 60:.0f} rpm, {far / given_hz - 1.0:+.1%} from the "
+        f"{given_hz * 60:.0f} rpm {given_as}, beyond the {SPEED_TOLERANCE:.0%} the fault lines are "
+        f"searched within; if the machine ran at that speed, give --rpm {far * 60:.0f}"))
+
+
+def _clear_comb(signal: np.ndarray, fs_hz: float, nominal_hz: float, tolerance: float) -> float | None:
+    """The shaft frequency (Hz) of the comb refined within ``tolerance`` (relative) of
+    ``nominal_hz`` when :data:`MIN_SHAFT_LINES` of its harmonics stand
+    :data:`SHAFT_LINE_DB` out, it is not the line frequency's, and it is not at the edge of the
+    range (the comb it leans to lies beyond); else None."""
+    if not _comb_fits(fs_hz, nominal_hz, tolerance):
         return None
-    found, lines_db = read_shaft_speed(signal, fs_hz, given_hz)
-    offset = found / given_hz - 1.0
-    if np.sum(lines_db >= SHAFT_LINE_DB) < MIN_SHAFT_LINES or abs(offset) < SPEED_HINT_OFFSET:
-        return None
-    return (f"the shaft harmonics sit at {found * 60:.0f} rpm, {offset:+.1%} from the "
-            f"{given_hz * 60:.0f} rpm given; if the machine ran at that speed, give --rpm "
-            f"{found * 60:.0f}")
+    found, lines_db = read_shaft_speed(signal, fs_hz, nominal_hz, tolerance)
+    grid_step = fs_hz / len(signal) / (4 * SHAFT_HARMONICS)          # the refinement's, Hz
+    at_edge = abs(found - nominal_hz) >= nominal_hz * tolerance - grid_step
+    clear = np.sum(lines_db >= SHAFT_LINE_DB) >= MIN_SHAFT_LINES
+    return found if clear and not at_edge and _line_frequency_of(found) is None else None
+
+
+def _line_frequency_of(shaft_hz: float) -> float | None:
+    """The line frequency (50 or 60 Hz) whose comb a shaft comb at ``shaft_hz`` (Hz) is: at it
+    or twice it, within :data:`~ballpass.diagnose.electrical_lines.LINE_FREQUENCY_RANGE`; None
+    when it is neither."""
+    return next((line for line in LINE_FREQUENCIES_HZ for multiple in (1, 2)
+                 if abs(shaft_hz / (multiple * line) - 1.0) <= LINE_FREQUENCY_RANGE), None)
 
 
 def follow_speed_changes(signal: np.ndarray, fs_hz: float,
@@ -175,6 +221,7 @@ def speed_drift_warning(signal: np.ndarray, fs_hz: float, shaft_hz: float) -> st
             "speed")
 
 
-def _comb_fits(fs_hz: float, shaft_hz: float) -> bool:
-    """Whether the shaft comb searched near ``shaft_hz`` (Hz) lies below Nyquist at ``fs_hz``."""
-    return SHAFT_HARMONICS * shaft_hz * (1 + SPEED_TOLERANCE) < fs_hz / 2
+def _comb_fits(fs_hz: float, shaft_hz: float, tolerance: float = SPEED_TOLERANCE) -> bool:
+    """Whether the shaft comb searched within ``tolerance`` (relative) of ``shaft_hz`` (Hz) lies
+    below Nyquist at ``fs_hz``."""
+    return SHAFT_HARMONICS * shaft_hz * (1 + tolerance) < fs_hz / 2

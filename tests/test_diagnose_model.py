@@ -7,6 +7,7 @@ import dataclasses
 import json
 import math
 import pickle
+import re
 
 import numpy as np
 import pytest
@@ -319,7 +320,11 @@ def test_windows_cover_the_record():
     assert windows_of(x[:1500], 1000.0, 2.0).shape == (1, 1500)
 
 
-def test_a_given_speed_off_the_shaft_lines_gets_a_note(small_model):
+def test_a_given_speed_off_the_shaft_lines_is_corrected_within_5_percent_else_doubted(small_model):
+    """Clear shaft lines at 1797 rpm: a speed given 2.6 % off is replaced by theirs (named as
+    read from them) and the fault is found; one 8 % off is beyond what the fault-line search
+    allows, so the call is doubted and the lines' speed named; 20 % off, beyond the range
+    searched, the speed is used as given."""
     model = small_model[0]
     geometry, fs = bearing_by_name("6205"), 12000.0
     spec = RecordSpec(fault="outer", geometry=geometry, shaft_hz=1797.0 / 60, load_n=500.0,
@@ -327,11 +332,17 @@ def test_a_given_speed_off_the_shaft_lines_gets_a_note(small_model):
                       shaft_harmonic_levels=(0.3, 0.2, 0.1, 0.1, 0.1), snr_db=20.0, seed=8)
     signal = synthesize([spec], fs, 3.0)[0]
     exact = diagnose_signal(signal, fs, geometry, model, rpm=1797.0)
-    assert not any("shaft harmonics sit" in n for n in exact.notes), exact.notes
+    assert exact.shaft_source == "given" and exact.shaft_hz == 1797.0 / 60
     nameplate = diagnose_signal(signal, fs, geometry, model, rpm=1750.0)
-    hint = [n for n in nameplate.notes if "shaft harmonics sit" in n]
-    assert len(hint) == 1 and "--rpm 1797" in hint[0], nameplate.notes
-    assert nameplate.shaft_hz == pytest.approx(1750.0 / 60)     # a note, not a correction
+    assert nameplate.shaft_hz == pytest.approx(1797.0 / 60, rel=2e-3), nameplate.shaft_source
+    assert nameplate.shaft_source.startswith("read from its shaft harmonics, +2.")
+    assert nameplate.verdict == exact.verdict == "outer"
+    off = diagnose_signal(signal, fs, geometry, model, rpm=1660.0)
+    assert off.verdict == "uncertain" and off.shaft_hz == 1660.0 / 60
+    assert any(re.search(r"sit at 179[67] rpm, \+8\.[23]% from the 1660 rpm given.*give --rpm 179[67]", r)
+               for r in off.reasons), off.reasons
+    beyond = diagnose_signal(signal, fs, geometry, model, rpm=1440.0)
+    assert beyond.shaft_hz == 1440.0 / 60 and not any("sit at" in r for r in beyond.reasons)
 
 
 @pytest.mark.parametrize("fluctuation, changed", [(0.0, False), (0.004, False), (0.03, True)])

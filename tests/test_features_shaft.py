@@ -161,3 +161,25 @@ def test_a_comb_whose_half_shows_odd_harmonics_is_ambiguous():
     # without odd harmonics the comb at 2x stands: nothing shows a slower shaft
     even_only = _record(shaft_hz, levels=(0.0, 3.0, 0.0, 2.0, 0.0, 1.5, 0.0, 1.0, 0.0, 1.0), seed=9)
     assert estimate_shaft_speed(even_only, FS).rival_hz is None
+
+
+def _with_hum(x, line_hz=50.0, level=0.5, harmonics=6):
+    t = np.arange(x.size) / FS
+    hum = sum(np.sin(2 * np.pi * k * line_hz * t + k) / k for k in range(1, harmonics + 1))
+    return x + level * np.std(x) * hum
+
+
+def test_a_comb_on_the_line_frequency_is_never_taken_for_the_shaft():
+    """Mains hum over a shaft whose lines are lost in the noise: `--rpm auto` reads the 50 Hz comb
+    and doubts it as lying on the line frequency; a speed given 3 % from 50 Hz is not moved onto it,
+    while the same comb off the mains grid (47 Hz) would have moved it."""
+    x = _with_hum(_record(29.4, levels=(0.0,), seed=4))
+    speed = resolve_speed(x, FS, "auto", geometry=GEOMETRY)
+    assert speed.shaft_hz == pytest.approx(50.0, rel=0.002)
+    assert speed.doubt is not None and "lies on the 50 Hz line frequency" in speed.doubt
+    given = resolve_speed(x, FS, 48.5 * 60, geometry=GEOMETRY)
+    assert (given.shaft_hz, given.source, given.doubt) == (48.5, "given", None)
+    elsewhere = resolve_speed(_with_hum(_record(29.4, levels=(0.0,), seed=4), line_hz=47.0), FS, 48.5 * 60,
+                              geometry=GEOMETRY)
+    assert elsewhere.shaft_hz == pytest.approx(47.0, rel=0.002) and "read from its shaft harmonics" in (
+        elsewhere.source)
