@@ -329,7 +329,7 @@ def diagnose_file(path: Path, model: BearingDiagnosisModel, *, geometry: Bearing
                   pulses_per_rev: int = 1, speed_column: str | int | None = None,
                   rate_option: str = "--fs HZ") -> Diagnosis:
     """Read ``path`` and :func:`diagnose_signal` it (optionally against a baseline file, whose
-    rate is ``baseline_fs_hz`` or, if None, ``fs_hz`` or the file's own). ``rate_option``: how
+    rate is ``baseline_fs_hz``, else the file's own, else ``fs_hz``). ``rate_option``: how
     the user gives a rate the file does not hold (for the message refusing it).
 
     With ``tacho`` (the column of a pulse train, ``pulses_per_rev`` pulses per revolution) or
@@ -356,11 +356,10 @@ def diagnose_file(path: Path, model: BearingDiagnosisModel, *, geometry: Bearing
         signal, fs = resample_to(signal, fs, resample_hz), float(resample_hz)
     baseline = baseline_fs = None
     if baseline_path is not None:
-        base = _read_rated(baseline_path, baseline_fs_hz or fs_hz, column, "--baseline-fs HZ")
+        base = _read_rated(baseline_path, baseline_fs_hz, column, "--baseline-fs HZ", fallback_fs_hz=fs_hz)
         baseline, baseline_fs = base.signal, base.fs_hz
         if channel.column is not None:
-            baseline = _order_tracked(base, baseline_path, baseline_fs_hz or fs_hz, channel,
-                                      shaft_hz=rpm / 60.0)[0].signal
+            baseline = _order_tracked(base, baseline_path, base.fs_hz, channel, shaft_hz=rpm / 60.0)[0].signal
     try:
         return diagnose_signal(signal, fs, geometry, model, rpm=rpm, source=str(path),
                                baseline=baseline, baseline_fs_hz=baseline_fs, notes=notes,
@@ -374,17 +373,22 @@ def diagnose_file(path: Path, model: BearingDiagnosisModel, *, geometry: Bearing
         raise type(exc)(f"{path}: {exc}{said}") from None
 
 
-def _read_rated(path: Path, fs_hz: float | None, column: str | int | None, option: str):
-    """The recording of ``path`` with its rate (else the rate ``ballpass simulate`` wrote in the
-    JSON beside it), refused when neither gives one (give ``option``)."""
+def _read_rated(path: Path, fs_hz: float | None, column: str | int | None, option: str,
+                fallback_fs_hz: float | None = None):
+    """The recording of ``path`` at the rate ``fs_hz`` (Hz), else its own (else the rate
+    ``ballpass simulate`` wrote in the JSON beside it), else ``fallback_fs_hz``; refused when
+    none gives one (give ``option``)."""
     rec = read_recording(path, fs_hz=fs_hz, column=column)
     if rec.fs_hz is None:
         written = sidecar_metadata(path).get("fs_hz")
-        if not isinstance(written, int | float) or not math.isfinite(written) or written <= 0:
+        if isinstance(written, int | float) and math.isfinite(written) and written > 0:
+            origin = path.with_suffix(".json").name
+            rec = dataclasses.replace(rec, fs_hz=float(written), fs_origin=origin,
+                                      notes=(*rec.notes, f"fs {written:g} Hz from {origin}"))
+        elif fallback_fs_hz is not None:
+            rec = dataclasses.replace(rec, fs_hz=float(fallback_fs_hz))
+        else:
             raise InputError(f"{path}: the sampling rate is unknown; give it with {option}")
-        origin = path.with_suffix(".json").name
-        rec = dataclasses.replace(rec, fs_hz=float(written), fs_origin=origin,
-                                  notes=(*rec.notes, f"fs {written:g} Hz from {origin}"))
     return rec
 
 

@@ -372,3 +372,23 @@ def test_json_gives_one_object_per_file_a_refused_one_included(outer_csv, small_
     assert second == {"source": str(missing),
                       "error": f"{missing} does not exist; check the file name and folder"}
     assert captured.err.strip() == f"error: {second['error']}"
+
+
+def test_a_baseline_file_that_states_its_rate_is_read_at_it_not_at_the_recordings_fs(small_model_file,
+                                                                                       tmp_path, capsys):
+    """The recording has no rate (--fs 12000); its baseline, the same signal at 48 kHz with a time
+    column, is read at its own 48 kHz: its fault lines are the recording's, to a dB."""
+    from scipy.signal import resample_poly
+
+    geometry = bearing_by_name("6205")
+    spec = RecordSpec(fault="outer", geometry=geometry, shaft_hz=1797.0 / 60, load_n=500.0,
+                      defect_length_m=1e-3, resonances=(Resonance(3000.0, 0.05),), snr_db=10.0, seed=4)
+    x = synthesize([spec], 12000.0, 4.0)[0]
+    np.save(tmp_path / "now.npy", x)
+    fast = resample_poly(x, 4, 1)
+    (tmp_path / "before.csv").write_text(
+        "time,accel\n" + "\n".join(f"{i / 48000:.7f},{v:.6g}" for i, v in enumerate(fast)) + "\n")
+    assert main(["diagnose", str(tmp_path / "now.npy"), "--fs", "12000", "--bearing", "6205", "--rpm", "1797",
+                 "--model", str(small_model_file), "--baseline", str(tmp_path / "before.csv"), "--json"]) == 0
+    change = json.loads(capsys.readouterr().out)["baseline"]["change_db"]
+    assert abs(change["outer"]) < 1.0, change
