@@ -167,13 +167,17 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
             if follow_speed and speed_range_hz is None:
                 baseline, base_note = follow_baseline_speed(baseline, base_fs, speed.shaft_hz)
                 notes = [*(notes or []), *([base_note] if base_note else [])]
-            _, base_lines = _evidence(baseline, base_fs * scale, shaft_read, geometry, scale)
+            common_s = min(len(signal) / fs_hz, len(baseline) / base_fs)   # lines grow with length:
+            _, base_lines = _evidence(baseline[:round(common_s * base_fs)], base_fs * scale,   # compare
+                                      shaft_read, geometry, scale)                      # like with like
             base_features = extract_features(windows_of(baseline, base_fs * scale, window_s),
                                              base_fs * scale, shaft_read, geometry)
         except InputError as exc:
             raise InputError(f"its baseline: {exc}") from None
+        now_lines = (lines if round(common_s * fs_hz) >= len(signal) else
+                     _evidence(signal[:round(common_s * fs_hz)], fs_read, shaft_read, geometry, scale)[1])
         change = novelty(features, base_features, model.feature_columns)
-        verdict, baseline_info = weigh_baseline(verdict, lines, base_lines, change)
+        verdict, baseline_info = weigh_baseline(verdict, now_lines, base_lines, change)
         if "note" in baseline_info:
             reasons.append(baseline_info["note"])
     size, interval, skill = _size_estimate(model, features, call.fault_type)

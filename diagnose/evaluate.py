@@ -288,7 +288,8 @@ def _outcome(result: Diagnosis | str | None) -> dict:
             "probability": result.probability, "predicted_size_mm": result.size_mm,
             "size_stated": result.size_informative,
             "agreement": result.window_agreement,
-            "novelty": result.baseline["novelty"] if result.baseline else math.nan,
+            "novelty": math.nan if not result.baseline or result.baseline["novelty"] is None
+            else result.baseline["novelty"],                       # None: too short to measure
             "refused_because": None}
 
 

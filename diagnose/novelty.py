@@ -8,7 +8,8 @@ least :data:`READING_SD_DB`, the scatter of one dB reading of a noise bin, which
 known when the baseline has few windows), the efficiency of a median, and the number of
 independent windows on each side (half-overlapping windows: about half of them). The *novelty*
 is the share of features that changed; from :data:`NOVEL_SHARE` on the machine is not what it
-was. This is change detection only: which fault it is still comes from the
+was. It is not measured when either side holds fewer than :data:`MIN_WINDOWS` windows. This is
+change detection only: which fault it is still comes from the
 simulation-trained model.
 """
 
@@ -29,6 +30,11 @@ MEDIAN_EFFICIENCY = math.sqrt(math.pi / 2.0)
 """Standard error of a median over that of a mean (Gaussian scatter)."""
 NOVEL_SHARE = 0.25
 """Share of changed features at which a recording counts as changed from its baseline."""
+MIN_WINDOWS = 5
+"""Windows a side (3 independent ones) below which the features' change is not measured: with
+fewer a feature would have to move by 19 dB or more (:data:`CHANGED_Z` standard errors at the
+scatter of one reading, :data:`READING_SD_DB`) to count, 30 dB with one window a side, which
+even a clear fault's features seldom do; 17 dB at five."""
 MOST_CHANGED = 5
 """Features named in the report."""
 
@@ -43,14 +49,22 @@ class Novelty:
         Share of features that changed (0-1).
     most_changed : dict of str to float
         The :data:`MOST_CHANGED` features with the largest robust z-scores (signed).
+    windows : tuple of (int, int)
+        Windows of the recording and of the baseline.
     """
 
     share: float
     most_changed: dict[str, float]
+    windows: tuple[int, int] = (MIN_WINDOWS, MIN_WINDOWS)
+
+    @property
+    def measurable(self) -> bool:
+        """Whether both sides hold :data:`MIN_WINDOWS` windows, enough to measure a change."""
+        return min(self.windows) >= MIN_WINDOWS
 
     @property
     def novel(self) -> bool:
-        return self.share >= NOVEL_SHARE
+        return self.measurable and self.share >= NOVEL_SHARE
 
 
 def novelty(features: pd.DataFrame, baseline: pd.DataFrame, columns: list[str]) -> Novelty:
@@ -64,7 +78,7 @@ def novelty(features: pd.DataFrame, baseline: pd.DataFrame, columns: list[str]) 
     z = (np.median(now, axis=0) - centre) / (MEDIAN_EFFICIENCY * spread * independent)
     order = np.argsort(-np.abs(z), kind="stable")[:MOST_CHANGED]
     return Novelty(share=float(np.mean(np.abs(z) > CHANGED_Z)),
-                   most_changed={columns[i]: float(z[i]) for i in order})
+                   most_changed={columns[i]: float(z[i]) for i in order}, windows=(len(now), len(before)))
 
 
 def _independent(n_windows: int) -> float:

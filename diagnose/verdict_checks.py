@@ -31,7 +31,7 @@ from .electrical_lines import MIN_TONES, LineTones
 from .fault_bands import FAULT_FAMILIES, LINE_FAMILIES, sideband_orders, unexplained_harmonics
 from .features import EnvelopeEvidence, FeatureOptions
 from .model import HEALTHY_IMPULSIVENESS_QUANTILE
-from .novelty import NOVEL_SHARE, Novelty
+from .novelty import MIN_WINDOWS, NOVEL_SHARE, Novelty
 from .rules import DETECT_DB
 from .verdict import UNCERTAIN, LineEvidence
 
@@ -235,15 +235,20 @@ def weigh_baseline(verdict: str, evidence: list[LineEvidence], baseline: list[Li
                                                                        strict=True)}
     lines = ", ".join(f"{k} {v:+.1f} dB" for k, v in grown.items())
     most = ", ".join(f"{k} {v:+.1f}" for k, v in list(change.most_changed.items())[:3])
-    info = {"change_db": grown, "novelty": change.share, "most_changed": change.most_changed,
-            "summary": f"change of the fault lines since the baseline: {lines}; "
-                       f"{change.share:.0%} of the model's features changed (most, in robust "
-                       f"z: {most})"}
+    now, before = change.windows
+    features = (f"{change.share:.0%} of the model's features changed (most, in robust z: {most})"
+                if change.measurable else
+                f"the features' change is not measured: the recording holds {now} and the baseline "
+                f"{before} of the model's windows, and telling a change from their scatter needs "
+                f"{MIN_WINDOWS} a side")
+    info = {"change_db": grown, "novelty": change.share if change.measurable else None,
+            "most_changed": change.most_changed if change.measurable else {},
+            "summary": f"change of the fault lines since the baseline: {lines}; {features}"}
     if verdict in FAMILY_OF_FAULT and grown[verdict] < BASELINE_SAME_DB:
         info["note"] = (f"the {verdict} lines were already as strong in the baseline; "
                         "not called a fault")
         return UNCERTAIN, info
-    if verdict in FAMILY_OF_FAULT and not change.novel:
+    if verdict in FAMILY_OF_FAULT and change.measurable and not change.novel:
         info["note"] = (f"only {change.share:.0%} of the features changed since the baseline "
                         f"(a change needs {NOVEL_SHARE:.0%}); not called a fault")
         return UNCERTAIN, info

@@ -286,17 +286,35 @@ def test_gain_does_not_change_the_diagnosis(small_model):
 def test_baseline_demotes_unchanged_lines(small_model):
     model, _ = small_model
     geometry = bearing_by_name("6205")
-    signal, fs = _record("outer", seed=21)
-    same_machine, _ = _record("outer", seed=22)
+    signal, fs = _record("outer", seed=21, duration=4.0)
+    same_machine, _ = _record("outer", seed=22, duration=4.0)
     result = diagnose_signal(signal, fs, geometry, model, rpm=1797.0, baseline=same_machine)
     assert result.verdict == UNCERTAIN
     assert result.baseline["change_db"]["outer"] < 3.0
-    healthy_before, _ = _record("healthy", seed=23)
+    healthy_before, _ = _record("healthy", seed=23, duration=4.0)
     grown = diagnose_signal(signal, fs, geometry, model, rpm=1797.0, baseline=healthy_before)
     assert grown.verdict == "outer"
     assert grown.baseline["change_db"]["outer"] > 10.0
     assert grown.baseline["novelty"] >= NOVEL_SHARE
     assert grown.baseline["novelty"] > result.baseline["novelty"]
+
+
+def test_a_baseline_too_short_to_measure_the_features_change_keeps_the_call_on_its_lines(small_model):
+    """A one-second baseline gives one window: the features' change cannot be told from their
+    scatter, so it is not measured and does not demote a fault whose lines grew; lines already
+    as strong in it still do."""
+    model, _ = small_model
+    geometry = bearing_by_name("6205")
+    signal, fs = _record("outer", seed=21, duration=4.0)
+    healthy_before, _ = _record("healthy", seed=23, duration=1.0)
+    grown = diagnose_signal(signal, fs, geometry, model, rpm=1797.0, baseline=healthy_before)
+    assert grown.verdict == "outer", grown.to_text()
+    assert grown.baseline["novelty"] is None and grown.baseline["change_db"]["outer"] > 10.0
+    assert re.search(r"the features' change is not measured: the recording holds \d+ and the baseline 1 ",
+                     grown.baseline["summary"]), grown.baseline["summary"]
+    same_machine, _ = _record("outer", seed=22, duration=1.0)
+    unchanged = diagnose_signal(signal, fs, geometry, model, rpm=1797.0, baseline=same_machine)
+    assert unchanged.verdict == UNCERTAIN and unchanged.baseline["change_db"]["outer"] < 3.0
 
 
 def test_a_healthy_machine_like_its_baseline_stays_healthy(small_model):

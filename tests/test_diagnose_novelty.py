@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from ballpass.diagnose.novelty import CHANGED_Z, NOVEL_SHARE, READING_SD_DB, novelty
+from ballpass.diagnose.novelty import CHANGED_Z, MIN_WINDOWS, NOVEL_SHARE, READING_SD_DB, novelty
 
 COLUMNS = [f"f{i}" for i in range(20)]
 
@@ -38,6 +38,16 @@ def test_a_one_window_baseline_counts_only_changes_beyond_reading_scatter():
     small = novelty(before + 2 * READING_SD_DB, before, COLUMNS)
     large = novelty(before + 10 * READING_SD_DB, before, COLUMNS)
     assert small.share == 0.0 and large.share == 1.0
+    assert not large.measurable and not large.novel       # too few windows to call it a change
+
+
+def test_a_change_is_measured_from_min_windows_a_side():
+    shift = np.full(len(COLUMNS), 3 * READING_SD_DB)
+    for n_now, n_before, measurable in [(MIN_WINDOWS, MIN_WINDOWS, True), (MIN_WINDOWS - 1, 19, False),
+                                        (19, MIN_WINDOWS - 1, False), (19, 19, True)]:
+        change = novelty(_windows(n_now, 1, shift), _windows(n_before, 2), COLUMNS)
+        assert change.windows == (n_now, n_before) and change.measurable == measurable
+        assert change.novel == measurable
 
 
 def test_direction_is_kept_in_the_scores():

@@ -110,5 +110,5 @@ def test_a_baseline_of_the_same_rig_keeps_clear_faults_and_passes_unchanged_mach
     assert (faults["verdict"] == faults["truth"]).all(), faults.to_string()
     assert (faults["novelty"] >= NOVEL_SHARE).all(), faults.to_string()
     healthy = records[records["truth"] == "healthy"]       # the same channels five hours earlier
-    assert (healthy["novelty"] < NOVEL_SHARE).all(), healthy.to_string()
+    assert healthy["novelty"].isna().all(), healthy.to_string()   # 1 s records: too short to measure
     assert healthy["verdict"].isin(["healthy", "uncertain"]).all()
