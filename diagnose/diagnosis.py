@@ -35,6 +35,7 @@ from scipy.signal import resample_poly
 from ..errors import InputError
 from ..simulate.geometry import BearingGeometry
 from .band_tones import dominant_tones, without_tones
+from .clean_stretch import longest_clean_stretch
 from .electrical_lines import line_frequency_tones
 from .features import envelope_evidence, extract_features
 from .looseness import looseness_warning
@@ -49,6 +50,7 @@ from .order_tracking import (
 )
 from .preprocess import ANALYSIS_FS_HZ, RateTooLow, rational_ratio
 from .readers import read_recording
+from .shaft_speed import SEARCH_MIN_HZ
 from .signal_checks import WHITE_FLATNESS, check_signal, spectral_flatness
 from .speed_scaling import check_recording_holds, in_real_time, resonance_scale, time_scale
 from .speed_source import (
@@ -124,6 +126,8 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     speed wanders, see :func:`~ballpass.diagnose.speed_source.follow_speed_changes`)."""
     window_s = float(model.metadata_["record_duration_s"])
     warnings = check_signal(signal, fs_hz, min_duration_s=min(window_s, 0.5))
+    signal, spoiled = _clean_part(signal, fs_hz, rpm, min(window_s, 0.5))
+    warnings += [spoiled] if spoiled else []
     speed = resolve_speed(signal, fs_hz, rpm, speed_source, speed_range_hz, geometry)
     tracking_note = None
     if follow_speed and speed_range_hz is None:
@@ -164,6 +168,8 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         base_fs = baseline_fs_hz or fs_hz
         try:
             check_signal(baseline, base_fs, min_duration_s=min(window_s, 0.5))
+            baseline, spoiled = _clean_part(baseline, base_fs, speed.shaft_hz * 60.0, min(window_s, 0.5))
+            notes = [*(notes or []), *([f"the baseline: {spoiled}"] if spoiled else [])]
             if follow_speed and speed_range_hz is None:
                 baseline, base_note = follow_baseline_speed(baseline, base_fs, speed.shaft_hz)
                 notes = [*(notes or []), *([base_note] if base_note else [])]
@@ -198,6 +204,16 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         speed_range_rpm=None if speed.range_hz is None else (speed.range_hz[0] * 60.0,
                                                              speed.range_hz[1] * 60.0),
     )
+
+
+def _clean_part(signal: np.ndarray, fs_hz: float, rpm: float | str | None,
+                min_duration_s: float) -> tuple[np.ndarray, str | None]:
+    """The longest stretch of ``signal`` free of dropouts and bursts, in blocks of the given
+    speed's turns (of the slowest shaft ``--rpm auto`` searches when none is given), and the
+    warning naming what was cut (:mod:`~ballpass.diagnose.clean_stretch`)."""
+    given = isinstance(rpm, int | float) and math.isfinite(rpm) and rpm > 0
+    stretch = longest_clean_stretch(signal, fs_hz, rpm / 60.0 if given else SEARCH_MIN_HZ, min_duration_s)
+    return signal[stretch.start:stretch.stop], stretch.warning
 
 
 class _ModelCall(NamedTuple):

@@ -564,3 +564,23 @@ def test_the_training_report_states_what_diagnose_will_do(small_model):
     assert "warning: the set holds no healthy records" in text
     assert "of records, none right" in text and "no fault type has the 20 sized records" in text
     assert "nan" not in text
+
+
+def test_a_step_or_dropout_is_cut_and_the_rest_diagnosed(small_model):
+    """A level step of 1000 times the rms (a cable jolt) is one impulse whose flat spectrum would
+    bury every line; a 1.5 s dropout leaves windows of nothing. Both are cut, said in seconds,
+    and the fault in the rest is found with its lines."""
+    model, _ = small_model
+    geometry = bearing_by_name("6205")
+    signal, fs = _record("outer", seed=21, duration=6.0)
+    clean = diagnose_signal(signal, fs, geometry, model, rpm=1797.0)
+    stepped = signal.copy()
+    stepped[round(2.0 * fs):] += 1000 * np.std(signal)
+    dropped = signal.copy()
+    dropped[round(3.5 * fs):round(5.0 * fs)] = 0.0
+    for spoiled, what in [(stepped, "a burst"), (dropped, "dead, silent")]:
+        result = diagnose_signal(spoiled, fs, geometry, model, rpm=1797.0)
+        assert result.verdict == clean.verdict == "outer", result.to_text()
+        assert any(what in w and "diagnosed on its longest clean stretch" in w for w in result.warnings)
+        outer = next(e for e in result.evidence if e.family == "outer")
+        assert outer.prominence_db > 10.0
