@@ -6,8 +6,9 @@ or a step in the signal's level is one huge impulse whose flat spectrum buries e
 line, and a dropout fills the windows the model reads with nothing. The recording is cut into
 blocks of :data:`BLOCK_REVS` shaft turns (enough to hold every modulation of a fault's impacts:
 the cage turns once in under three); a block is *spoiled* when the rms about its own mean
-stands :data:`DEAD_DB` under or :data:`BURST_DB` over the median block's, and the recording is
-then diagnosed on its longest run of unspoiled blocks (:func:`longest_clean_stretch`). A step
+stands :data:`DEAD_DB` under the median block's, or :data:`BURST_DB` over it in a run of at
+most :data:`MAX_BURST_S`, and the recording is then diagnosed on its longest run of unspoiled
+blocks (:func:`longest_clean_stretch`). A step
 spoils only the block it falls in, as each block's rms is taken about its own mean.
 """
 
@@ -27,8 +28,14 @@ DEAD_DB = 40.0
 """A block this many dB under the median block's rms is a dropout (a live sensor's noise floor
 moves by a few dB, not by a factor of 100)."""
 BURST_DB = 20.0
-"""A block this many dB over the median block's rms is a burst: ten times the rms of the rest,
+"""A block this many dB over the median block's rms is loud: ten times the rms of the rest,
 which a fault's own impacts, spread over every block, do not reach."""
+MAX_BURST_S = 1.0
+"""Longest run of loud blocks that is a burst, s (or :data:`MAX_BURST_BLOCKS`, if longer); a
+longer one is the machine running louder (a fault showing at part of the load), which is not
+cut: :mod:`~ballpass.diagnose.window_changes` speaks for it."""
+MAX_BURST_BLOCKS = 3
+"""Loud blocks a burst may span however short they are."""
 MIN_BLOCKS = 8
 """Blocks a recording needs for its median to stand for the rest (fewer: not checked)."""
 
@@ -54,12 +61,15 @@ def longest_clean_stretch(signal: np.ndarray, fs_hz: float, shaft_hz: float,
         return CleanStretch(0, len(signal), None)
     blocks = signal[:n_blocks * block].reshape(n_blocks, block)
     rms = np.std(blocks, axis=1)
-    typical = np.median(rms)
-    if typical == 0.0:               # mostly constant: the signal checks speak for the rest
+    if not np.any(rms > 0.0):        # constant: the signal checks speak for it
         return CleanStretch(0, len(signal), None)
+    typical = np.median(rms[rms > 0.0])       # of the live blocks, however long a dropout
     with np.errstate(divide="ignore"):
         level_db = 20.0 * np.log10(rms / typical)
-    dead, burst = level_db < -DEAD_DB, level_db > BURST_DB
+    dead, burst = level_db < -DEAD_DB, np.zeros(n_blocks, dtype=bool)
+    longest_burst = max(MAX_BURST_BLOCKS, round(MAX_BURST_S * fs_hz / block))
+    for a, b in _runs(level_db > BURST_DB):
+        burst[a:b] = b - a <= longest_burst
     spoiled = dead | burst
     if not spoiled.any():
         return CleanStretch(0, len(signal), None)

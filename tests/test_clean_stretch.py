@@ -38,6 +38,10 @@ def test_a_dropout_is_cut_and_named_in_seconds():
     assert "spoiled at 1.0-1.6 s (dead, silent)" in warning and "stretch, 1.6-6.0 s" in warning
     x[2 * BLOCK * 5:2 * BLOCK * 8] = 10 ** (-(DEAD_DB + 5) / 20) * np.std(x) * np.sin(np.arange(6 * BLOCK))
     assert "(dead, " in longest_clean_stretch(x, FS, SHAFT_HZ, 0.5).warning     # a dead sensor's hiss
+    y = _fault("outer")
+    y[BLOCK * 10:BLOCK * 45] = 0.0                        # dead for most of the recording
+    start, stop, warning = longest_clean_stretch(y, FS, SHAFT_HZ, 0.5)
+    assert (start, stop) == (BLOCK * 45, y.size) and "1.0-4.5 s (dead, silent)" in warning
 
 
 def test_a_step_spoils_only_its_own_block():
@@ -67,3 +71,12 @@ def test_no_clean_stretch_long_enough_is_refused():
     short = _fault("outer", duration_s=0.5)               # under 8 blocks: not checked
     short[:BLOCK] = 0.0
     assert longest_clean_stretch(short, FS, SHAFT_HZ, 0.5) == (0, short.size, None)
+
+
+def test_a_long_loud_stretch_is_the_machine_not_a_burst():
+    """Two seconds at 30 dB over the rest (a fault showing at part of the load) are not cut."""
+    x = _fault("healthy")
+    x[round(2.0 * FS):round(4.0 * FS)] *= 10 ** (30 / 20)
+    assert longest_clean_stretch(x, FS, SHAFT_HZ, 0.5).warning is None
+    x[round(5.0 * FS):round(5.5 * FS)] *= 10 ** (30 / 20)          # half a second of it is a burst
+    assert "5.0-5.5 s (a burst" in longest_clean_stretch(x, FS, SHAFT_HZ, 0.5).warning
