@@ -72,6 +72,7 @@ from .verdict_checks import (
     weigh_impulsiveness,
     weigh_tones,
 )
+from .window_changes import call_change
 
 MIN_WINDOW_AGREEMENT = 2 / 3
 """Below this share of windows agreeing with the verdict (a two-thirds majority), the call is
@@ -91,10 +92,18 @@ def windows_of(signal: np.ndarray, fs_hz: float, window_s: float) -> np.ndarray:
     length = round(window_s * fs_hz)
     if len(signal) <= length:
         return signal[None, :]
-    starts = np.arange(0, len(signal) - length + 1, max(1, length // 2))
+    return np.stack([signal[s:s + length] for s in window_starts(len(signal), length)])
+
+
+def window_starts(n_samples: int, length: int) -> np.ndarray:
+    """First samples of the windows of ``length`` samples :func:`windows_of` cuts from
+    ``n_samples``: half-overlapping, at most :data:`MAX_WINDOWS` spread evenly."""
+    if n_samples <= length:
+        return np.zeros(1, dtype=int)
+    starts = np.arange(0, n_samples - length + 1, max(1, length // 2))
     if len(starts) > MAX_WINDOWS:
         starts = starts[np.linspace(0, len(starts) - 1, MAX_WINDOWS).round().astype(int)]
-    return np.stack([signal[s:s + length] for s in starts])
+    return starts
 
 
 def _evidence(signal: np.ndarray, fs_hz: float, shaft_hz: float,
@@ -145,16 +154,27 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
             raise SpeedUnreadable(speed.doubt) from None
         raise
     call = _model_call(model, features, speed.doubt)
-    ev, lines = _evidence(signal, fs_read, shaft_read, geometry, scale)
+    change = call_change(call.window_calls, window_starts(len(signal), windows.shape[1]) / fs_hz,
+                         len(signal) / fs_hz)
+    from_s = change.at_s if change and change.after == call.fault_type else 0.0   # where it is called
+    part = signal[round(from_s * fs_hz):]
+    ev, lines = _evidence(part, fs_read, shaft_read, geometry, scale)
     knocking = looseness_warning(ev)
     warnings += [knocking] if knocking else []
-    head = signal[:round(EVIDENCE_MAX_S * fs_hz)]       # its first EVIDENCE_MAX_S seconds
+    head = part[:round(EVIDENCE_MAX_S * fs_hz)]         # its first EVIDENCE_MAX_S seconds
+    span_note = _evidence_span_note(from_s, min(len(part), round(EVIDENCE_MAX_S * fs_read)) / fs_hz,
+                                    len(signal) / fs_hz, call.fault_type if from_s else None)
     verdict, reasons = _checked_verdict(call.verdict, ev, lines, head, fs_hz, features,
                                         model.healthy_peak_sk_,
                                         lambda x: _evidence(x, fs_read, shaft_read, geometry, scale))
     on_shaft_comb = shaft_comb_warning(verdict, ev)
     warnings += [on_shaft_comb] if on_shaft_comb else []
     reasons = [*call.reasons, *reasons]
+    if change and verdict == "healthy" and {change.before, change.after} - {"healthy"}:
+        verdict = UNCERTAIN                      # a fault in one run of windows is no sound machine
+        reasons.append(change.describe())
+    elif change:
+        warnings.append(change.describe())
     flatness = spectral_flatness(head, fs_hz)
     if flatness > WHITE_FLATNESS:
         warnings.append(f"the spectrum is flat like white noise (flatness {flatness:.2f}): no "
@@ -173,15 +193,15 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
             if follow_speed and speed_range_hz is None:
                 baseline, base_note = follow_baseline_speed(baseline, base_fs, speed.shaft_hz)
                 notes = [*(notes or []), *([base_note] if base_note else [])]
-            common_s = min(len(signal) / fs_hz, len(baseline) / base_fs)   # lines grow with length:
+            common_s = min(len(part) / fs_hz, len(baseline) / base_fs)     # lines grow with length:
             _, base_lines = _evidence(baseline[:round(common_s * base_fs)], base_fs * scale,   # compare
                                       shaft_read, geometry, scale)                      # like with like
             base_features = extract_features(windows_of(baseline, base_fs * scale, window_s),
                                              base_fs * scale, shaft_read, geometry)
         except InputError as exc:
             raise InputError(f"its baseline: {exc}") from None
-        now_lines = (lines if round(common_s * fs_hz) >= len(signal) else
-                     _evidence(signal[:round(common_s * fs_hz)], fs_read, shaft_read, geometry, scale)[1])
+        now_lines = (lines if round(common_s * fs_hz) >= len(part) else
+                     _evidence(part[:round(common_s * fs_hz)], fs_read, shaft_read, geometry, scale)[1])
         change = novelty(features, base_features, model.feature_columns)
         verdict, baseline_info = weigh_baseline(verdict, now_lines, base_lines, change)
         if "note" in baseline_info:
@@ -197,7 +217,7 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         shaft_source=speed.source, fs_hz=float(fs_hz), analysis_fs_hz=float(ev.analysis_fs_hz),
         duration_s=len(signal) / fs_hz, n_windows=len(windows), window_agreement=call.agreement,
         bearing=geometry.name, evidence=lines, reasons=reasons, warnings=warnings,
-        notes=[*(notes or []), *([tracking_note] if tracking_note else []), *scale_note,
+        notes=[*(notes or []), *([tracking_note] if tracking_note else []), *scale_note, *span_note,
                *_bandwidth_note(fs_hz, scale, call.fault_type),
                *_length_note(len(signal) / fs_hz, call.fault_type)],
         baseline=baseline_info, envelope=ev, evidence_read_from=read_from, size_skill=skill, time_scale=scale,
@@ -223,6 +243,7 @@ class _ModelCall(NamedTuple):
     probability: float               # its mean probability
     probabilities: dict[str, float]  # every type's
     agreement: float                 # share of windows whose own top type it is
+    window_calls: tuple[str, ...]    # every window's own top type, in time order
     verdict: str                     # the type, or UNCERTAIN
     reasons: list[str]               # why UNCERTAIN, if it is
 
@@ -236,6 +257,7 @@ def _model_call(model: BearingDiagnosisModel, features, speed_doubt: str | None)
     best = int(np.argmax(mean))
     fault_type, probability = classes[best], float(mean[best])
     agreement = float(np.mean(proba.argmax(axis=1) == best))
+    window_calls = tuple(classes[i] for i in proba.argmax(axis=1))
     needed = max(model.uncertain_below_, MIN_CONFIDENCE)
     if speed_doubt:
         reasons = [speed_doubt]
@@ -247,7 +269,7 @@ def _model_call(model: BearingDiagnosisModel, features, speed_doubt: str | None)
     else:
         reasons = []
     return _ModelCall(fault_type, probability, {c: float(p) for c, p in zip(classes, mean, strict=True)},
-                      agreement, UNCERTAIN if reasons else fault_type, reasons)
+                      agreement, window_calls, UNCERTAIN if reasons else fault_type, reasons)
 
 
 def _checked_verdict(verdict: str, ev, lines: list[LineEvidence], head: np.ndarray, fs_hz: float,
@@ -299,6 +321,16 @@ def _analysis_scale(signal: np.ndarray, fs_hz: float, speed: Speed, geometry: Be
             return (scale * high, [*_scaling_note(scale, speed, window_s), note],
                     windows_of(signal, fs_hz * scale * high, window_s))
     return scale, _scaling_note(scale, speed, window_s), windows
+
+
+def _evidence_span_note(from_s: float, span_s: float, duration_s: float, called: str | None) -> list[str]:
+    """Which part (s) of a recording ``duration_s`` long the evidence was read from, when not all
+    of it: ``span_s`` from ``from_s``, where the windows ``called`` a type (None: its start)."""
+    if from_s == 0.0 and span_s >= duration_s:
+        return []
+    where = f", where the windows call it {called}" if called else ""
+    return [f"the envelope-spectrum evidence is read from {from_s:.0f}-{from_s + span_s:.0f} s of the "
+            f"{duration_s:.0f} s recording{where} (the windows cover all of it)"]
 
 
 def _bandwidth_note(fs_hz: float, scale: float, fault_type: str) -> list[str]:

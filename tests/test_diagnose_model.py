@@ -584,3 +584,19 @@ def test_a_step_or_dropout_is_cut_and_the_rest_diagnosed(small_model):
         assert any(what in w and "diagnosed on its longest clean stretch" in w for w in result.warnings)
         outer = next(e for e in result.evidence if e.family == "outer")
         assert outer.prominence_db > 10.0
+
+
+def test_a_fault_in_the_last_quarter_of_a_long_recording_is_not_called_healthy(small_model):
+    """45 s sound, then 15 s of an outer-race fault: three windows in four call it healthy, but
+    they do so in one run and the fault in another, so the recording is no sound machine; the
+    reason names both parts in seconds, and the evidence says which part it was read from."""
+    model, _ = small_model
+    geometry = bearing_by_name("6205")
+    sound, fs = _record("healthy", seed=23, duration=45.0)
+    faulty, _ = _record("outer", seed=21, duration=15.0)
+    joined = diagnose_signal(np.concatenate([sound, faulty]), fs, geometry, model, rpm=1797.0)
+    assert joined.verdict == UNCERTAIN and joined.fault_type == "healthy", joined.to_text()
+    assert any("mostly healthy" in r and "mostly outer" in r for r in joined.reasons), joined.reasons
+    assert any("evidence is read from 0-" in n and "of the 60 s recording" in n for n in joined.notes)
+    alone = diagnose_signal(sound, fs, geometry, model, rpm=1797.0)
+    assert alone.verdict == "healthy" and not any("calls change" in w for w in alone.warnings)
