@@ -124,12 +124,22 @@ class Diagnosis:
 
     def to_line(self) -> str:
         """One line for a table of many recordings: the verdict, each family's line level, the
-        windows' agreement and how many warnings :meth:`to_text` would give."""
+        windows' agreement, the change since a baseline (if one was given) and how many warnings
+        :meth:`to_text` would give."""
         levels = ", ".join(f"{ev.family} {_db_text(ev.prominence_db)}" for ev in self.evidence)
         n_warnings = len(self.warnings)
         return (f"{self.source}: {self.headline(with_range=False)} | lines dB: {levels} | "
                 f"{self.window_agreement:.0%} of {self.n_windows} window(s) agree"
+                + (f" | {self._baseline_change()}" if self.baseline else "")
                 + (f" | {n_warnings} warning{'s' if n_warnings > 1 else ''}" if n_warnings else ""))
+
+    def _baseline_change(self) -> str:
+        """The change since the baseline in a few words: each family's line, the features."""
+        lines = ", ".join(f"{family} {db:+.1f}" for family, db in self.baseline["change_db"].items())
+        novelty = self.baseline["novelty"]
+        features = ("features' change not measured" if novelty is None else
+                    f"{novelty:.0%} of features changed")
+        return f"since baseline dB: {lines}; {features}"
 
     def _explained(self) -> str:
         """What puts a harmonic in parentheses in :meth:`to_text`."""

@@ -310,6 +310,8 @@ def test_a_baseline_too_short_to_measure_the_features_change_keeps_the_call_on_i
     grown = diagnose_signal(signal, fs, geometry, model, rpm=1797.0, baseline=healthy_before)
     assert grown.verdict == "outer", grown.to_text()
     assert grown.baseline["novelty"] is None and grown.baseline["change_db"]["outer"] > 10.0
+    assert re.search(r"\| since baseline dB: outer \+\d+\.\d, inner [-+]\d+\.\d, ball [-+]\d+\.\d; "
+                     r"features' change not measured$", grown.to_line()), grown.to_line()
     assert re.search(r"the features' change is not measured: the recording holds \d+ and the baseline 1 ",
                      grown.baseline["summary"]), grown.baseline["summary"]
     same_machine, _ = _record("outer", seed=22, duration=1.0)
