@@ -56,6 +56,7 @@ from .speed_scaling import check_recording_holds, in_real_time, resonance_scale,
 from .speed_source import (
     Speed,
     SpeedUnreadable,
+    baseline_speed_warning,
     follow_baseline_speed,
     follow_speed_changes,
     resolve_speed,
@@ -193,6 +194,8 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
             if follow_speed and speed_range_hz is None:
                 baseline, base_note = follow_baseline_speed(baseline, base_fs, speed.shaft_hz)
                 notes = [*(notes or []), *([base_note] if base_note else [])]
+            elsewhere = baseline_speed_warning(baseline, base_fs, speed.shaft_hz, geometry)
+            warnings += [elsewhere] if elsewhere else []
             common_s = min(len(part) / fs_hz, len(baseline) / base_fs)     # lines grow with length:
             _, base_lines = _evidence(baseline[:round(common_s * base_fs)], base_fs * scale,   # compare
                                       shaft_read, geometry, scale)                      # like with like
@@ -206,6 +209,8 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         verdict, baseline_info = weigh_baseline(verdict, now_lines, base_lines, change)
         if "note" in baseline_info:
             reasons.append(baseline_info["note"])
+        if "warning" in baseline_info:
+            warnings.append(baseline_info["warning"])
     size, interval, skill = _size_estimate(model, features, call.fault_type)
     read_from = verdict if verdict in FAMILY_OF_FAULT else None
     if read_from:

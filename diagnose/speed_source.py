@@ -25,6 +25,7 @@ from ..simulate.geometry import BearingGeometry
 from ..simulate.kinematics import fault_orders
 from .electrical_lines import LINE_FREQUENCIES_HZ, LINE_FREQUENCY_RANGE
 from .shaft_speed import (
+    BEARING_LINE_SLIP,
     MIN_SHAFT_LINES,
     SHAFT_HARMONICS,
     SHAFT_LINE_DB,
@@ -93,11 +94,7 @@ def _estimated_speed(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry
     """``--rpm auto``: the speed read from the shaft-harmonic comb (or from behind a comb of the
     bearing's own), doubted when too few of its harmonics stand out or when a slower shaft
     whose 2x or bearing comb it could be shows lines of its own."""
-    orders: tuple[float, ...] = ()
-    if geometry is not None:
-        bearing = fault_orders(geometry)
-        orders = (bearing.bpfo, bearing.bpfi, bearing.two_bsf)
-    found = estimate_shaft_speed(signal, fs_hz, orders)
+    found = estimate_shaft_speed(signal, fs_hz, _bearing_orders(geometry))
     shaft, seen, total = found.shaft_hz, int(np.sum(found.lines_db >= SHAFT_LINE_DB)), len(found.lines_db)
     source = (f"estimated from the signal ({shaft * 60:.0f} rpm; {seen} of {total} shaft harmonics "
               f"{SHAFT_LINE_DB:.0f} dB over the background)")
@@ -197,6 +194,40 @@ def follow_baseline_speed(baseline: np.ndarray, fs_hz: float,
     return tracking.tracked.signal, (f"the baseline's speed ran {low:.0f}-{high:.0f} rpm: it was "
                                      f"order-tracked on its {tracking.order}x shaft line to the "
                                      f"recording's {shaft_hz * 60:.0f} rpm")
+
+
+def baseline_speed_warning(baseline: np.ndarray, fs_hz: float, shaft_hz: float,
+                           geometry: BearingGeometry | None = None) -> str | None:
+    """A warning when no clear shaft comb of the baseline (at ``fs_hz``, Hz) sits within
+    ``SPEED_TOLERANCE`` of the recording's speed ``shaft_hz`` (Hz) but one clearly sits elsewhere
+    (read as ``--rpm auto`` reads it, and neither it nor its rival the recording's speed, one of
+    its bearing combs (``geometry``) or the line frequency): its lines were read at a speed it did
+    not run at, so its change is not like for like; None otherwise."""
+    head = baseline[:round(SHAFT_LINES_MAX_S * fs_hz)]
+    resolution = 2.0 * fs_hz / len(head) / SHAFT_HARMONICS
+    if _clear_comb(head, fs_hz, shaft_hz, max(SPEED_TOLERANCE, resolution / shaft_hz)) is not None:
+        return None
+    orders = _bearing_orders(geometry)
+    found = estimate_shaft_speed(head, fs_hz, orders)
+    if np.sum(found.lines_db >= SHAFT_LINE_DB) < MIN_SHAFT_LINES:
+        return None
+    combs = [found.shaft_hz] + ([found.rival_hz] if found.rival_hz is not None else [])
+    explained = [abs(comb / (order * shaft_hz) - 1.0) <= BEARING_LINE_SLIP or _line_frequency_of(comb)
+                 for comb in combs for order in (1.0, *orders)]
+    if any(explained):
+        return None
+    return (f"the baseline's shaft harmonics sit at {found.shaft_hz * 60:.0f} rpm"
+            + (f" (or {found.rival_hz * 60:.0f} rpm)" if found.rival_hz is not None else "")
+            + f", not at the recording's {shaft_hz * 60:.0f} rpm: a baseline at another speed (or of "
+            "another machine) is not compared like for like; record it at the same speed")
+
+
+def _bearing_orders(geometry: BearingGeometry | None) -> tuple[float, ...]:
+    """The orders of the bearing combs a shaft comb may be taken for: BPFO, BPFI, 2 x BSF."""
+    if geometry is None:
+        return ()
+    bearing = fault_orders(geometry)
+    return (bearing.bpfo, bearing.bpfi, bearing.two_bsf)
 
 
 def speed_drift_warning(signal: np.ndarray, fs_hz: float, shaft_hz: float) -> str | None:

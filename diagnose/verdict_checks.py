@@ -244,6 +244,10 @@ def weigh_baseline(verdict: str, evidence: list[LineEvidence], baseline: list[Li
     info = {"change_db": grown, "novelty": change.share if change.measurable else None,
             "most_changed": change.most_changed if change.measurable else {},
             "summary": f"change of the fault lines since the baseline: {lines}; {features}"}
+    fallen = min(grown, key=grown.get)
+    if grown[fallen] < -BASELINE_GROWTH_DB:
+        info["warning"] = (f"the baseline's {fallen} lines stood {-grown[fallen]:.0f} dB higher than the "
+                           "recording's: it may not be of the machine in good condition")
     if verdict in FAMILY_OF_FAULT and grown[verdict] < BASELINE_SAME_DB:
         info["note"] = (f"the {verdict} lines were already as strong in the baseline; "
                         "not called a fault")

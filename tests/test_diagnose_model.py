@@ -297,6 +297,10 @@ def test_baseline_demotes_unchanged_lines(small_model):
     assert grown.baseline["change_db"]["outer"] > 10.0
     assert grown.baseline["novelty"] >= NOVEL_SHARE
     assert grown.baseline["novelty"] > result.baseline["novelty"]
+    assert not any("may not be of the machine" in w for w in grown.warnings)
+    reversed_ = diagnose_signal(healthy_before, fs, geometry, model, rpm=1797.0, baseline=signal)
+    assert any(w.startswith("the baseline's outer lines stood") and "may not be of the machine in good "
+               "condition" in w for w in reversed_.warnings), reversed_.warnings
 
 
 def test_a_baseline_too_short_to_measure_the_features_change_keeps_the_call_on_its_lines(small_model):
@@ -602,3 +606,24 @@ def test_a_fault_in_the_last_quarter_of_a_long_recording_is_not_called_healthy(s
     assert any("evidence is read from 0-" in n and "of the 60 s recording" in n for n in joined.notes)
     alone = diagnose_signal(sound, fs, geometry, model, rpm=1797.0)
     assert alone.verdict == "healthy" and not any("calls change" in w for w in alone.warnings)
+
+
+def test_a_baseline_at_another_speed_is_warned_of(small_model):
+    """A baseline whose shaft lines run at 1200 rpm, against a recording at 1797 rpm: its lines
+    were read at a speed it did not run at, which the report says; one at the same speed is not
+    warned of."""
+    model, _ = small_model
+    geometry, fs = bearing_by_name("6205"), 12000.0
+
+    def sound(rpm: float, seed: int) -> np.ndarray:
+        spec = RecordSpec(fault="healthy", geometry=geometry, shaft_hz=rpm / 60, load_n=500.0,
+                          resonances=(Resonance(3000.0, 0.05),),
+                          shaft_harmonic_levels=(0.3, 0.2, 0.1, 0.1, 0.1), snr_db=20.0, seed=seed)
+        return synthesize([spec], fs, 6.0)[0]
+
+    now = sound(1797.0, 41)
+    slower = diagnose_signal(now, fs, geometry, model, rpm=1797.0, baseline=sound(1200.0, 42))
+    assert any("baseline's shaft harmonics sit at 1200 rpm" in w and "not at the recording's 1797 rpm" in w
+               for w in slower.warnings), slower.warnings
+    same = diagnose_signal(now, fs, geometry, model, rpm=1797.0, baseline=sound(1797.0, 43))
+    assert not any("baseline's shaft harmonics" in w for w in same.warnings), same.warnings
