@@ -27,6 +27,7 @@ from .electrical_lines import LINE_FREQUENCIES_HZ, LINE_FREQUENCY_RANGE
 from .shaft_speed import (
     BEARING_LINE_SLIP,
     MIN_SHAFT_LINES,
+    RIVAL_SHAFT_LINES,
     SHAFT_HARMONICS,
     SHAFT_LINE_DB,
     SPEED_TOLERANCE,
@@ -58,13 +59,16 @@ class SpeedUnreadable(InputError):
 
 @dataclass(frozen=True)
 class Speed:
-    """The shaft frequency used (Hz), where it came from, why it is doubtful (if it is), and the
-    lowest and highest speed (Hz) over the record of one order-tracked to it."""
+    """The shaft frequency used (Hz), where it came from, why it is doubtful (if it is), the
+    lowest and highest speed (Hz) over the record of one order-tracked to it, and the speed
+    given (Hz) when the shaft lines replaced it (a wandering speed is followed from the given
+    one, which the smeared comb's peak may miss)."""
 
     shaft_hz: float
     source: str
     doubt: str | None = None
     range_hz: tuple[float, float] | None = None
+    given_hz: float | None = None
 
 
 def resolve_speed(signal: np.ndarray, fs_hz: float, rpm: float | str | None,
@@ -120,9 +124,10 @@ def _given_speed(signal: np.ndarray, fs_hz: float, given_hz: float, given_as: st
     """The given speed (Hz), checked against the shaft combs of ``signal``
     (:func:`_clear_comb`): kept when one sits within :data:`SPEED_HINT_OFFSET` (or the comb's
     resolution) of it or when none stands out within ``SPEED_TOLERANCE``; else the speed of
-    the one within it, named as read from the shaft lines. With none there, one further off
-    (up to :data:`SPEED_SEARCH_WIDE`) doubts the given speed, which the fault-line search
-    cannot then allow for."""
+    the one within it, named as read from the shaft lines. With none there, and the given
+    speed's own 1x and two more harmonics not standing out either, one further off (up to
+    :data:`SPEED_SEARCH_WIDE`) doubts the given speed, which the fault-line search cannot then
+    allow for."""
     resolution = 2.0 * fs_hz / len(signal) / SHAFT_HARMONICS      # two steps of the comb's, Hz
     confirm = max(SPEED_HINT_OFFSET, resolution / given_hz)
     if _clear_comb(signal, fs_hz, given_hz, confirm) is not None:
@@ -130,8 +135,13 @@ def _given_speed(signal: np.ndarray, fs_hz: float, given_hz: float, given_as: st
     near = _clear_comb(signal, fs_hz, given_hz, SPEED_TOLERANCE)
     if near is not None and abs(near / given_hz - 1.0) >= confirm:
         return Speed(near, f"read from its shaft harmonics, {near / given_hz - 1.0:+.1%} from the "
-                           f"{given_hz * 60:.0f} rpm {given_as}")
-    far = None if near is not None else _clear_comb(signal, fs_hz, given_hz, SPEED_SEARCH_WIDE)
+                           f"{given_hz * 60:.0f} rpm {given_as}", given_hz=given_hz)
+    if near is not None or not _comb_fits(fs_hz, given_hz, SPEED_SEARCH_WIDE):
+        return Speed(given_hz, given_as)
+    own = read_shaft_speed(signal, fs_hz, given_hz, confirm)[1] >= SHAFT_LINE_DB
+    if own[0] and own.sum() >= RIVAL_SHAFT_LINES:         # its own 1x and two more stand out
+        return Speed(given_hz, given_as)
+    far = _clear_comb(signal, fs_hz, given_hz, SPEED_SEARCH_WIDE)
     if far is None or abs(far / given_hz - 1.0) <= SPEED_TOLERANCE:
         return Speed(given_hz, given_as)
     return Speed(given_hz, given_as, doubt=(
@@ -143,14 +153,16 @@ def _given_speed(signal: np.ndarray, fs_hz: float, given_hz: float, given_as: st
 def _clear_comb(signal: np.ndarray, fs_hz: float, nominal_hz: float, tolerance: float) -> float | None:
     """The shaft frequency (Hz) of the comb refined within ``tolerance`` (relative) of
     ``nominal_hz`` when :data:`MIN_SHAFT_LINES` of its harmonics stand
-    :data:`SHAFT_LINE_DB` out, it is not the line frequency's, and it is not at the edge of the
-    range (the comb it leans to lies beyond); else None."""
+    :data:`SHAFT_LINE_DB` out, its first among them (a comb without a fundamental is more often
+    some other series: intermodulation of the bearing's lines with the shaft's), it is not the
+    line frequency's, and it is not at the edge of the range (the comb it leans to lies beyond);
+    else None."""
     if not _comb_fits(fs_hz, nominal_hz, tolerance):
         return None
     found, lines_db = read_shaft_speed(signal, fs_hz, nominal_hz, tolerance)
     grid_step = fs_hz / len(signal) / (4 * SHAFT_HARMONICS)          # the refinement's, Hz
     at_edge = abs(found - nominal_hz) >= nominal_hz * tolerance - grid_step
-    clear = np.sum(lines_db >= SHAFT_LINE_DB) >= MIN_SHAFT_LINES
+    clear = lines_db[0] >= SHAFT_LINE_DB and np.sum(lines_db >= SHAFT_LINE_DB) >= MIN_SHAFT_LINES
     return found if clear and not at_edge and _line_frequency_of(found) is None else None
 
 
@@ -169,7 +181,7 @@ def follow_speed_changes(signal: np.ndarray, fs_hz: float,
     speed it then represents and a note saying so; else all as they are. A speed read from the
     signal and doubted for too few clear shaft lines is no longer doubted once the tracked comb
     shows :data:`~ballpass.diagnose.shaft_speed.MIN_SHAFT_LINES` of them."""
-    tracking = track_shaft_harmonic(signal, fs_hz, speed.shaft_hz)
+    tracking = track_shaft_harmonic(signal, fs_hz, speed.given_hz or speed.shaft_hz)
     if tracking is None:
         return signal, speed, None
     tracked, order = tracking.tracked, tracking.order

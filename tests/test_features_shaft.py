@@ -183,3 +183,22 @@ def test_a_comb_on_the_line_frequency_is_never_taken_for_the_shaft():
                               geometry=GEOMETRY)
     assert elsewhere.shaft_hz == pytest.approx(47.0, rel=0.002) and "read from its shaft harmonics" in (
         elsewhere.source)
+
+
+def _tones(freqs_hz, duration_s=4.0, seed=5):
+    t = np.arange(round(duration_s * FS)) / FS
+    noise = np.random.default_rng(seed).standard_normal(t.size)
+    return noise + sum(0.3 * np.sin(2 * np.pi * f * t + i) for i, f in enumerate(freqs_hz))
+
+
+def test_a_comb_elsewhere_doubts_a_given_speed_only_when_its_own_lines_do_not_show():
+    """A clear comb 9 % above the given 15 Hz doubts it; not when the given speed's own 1x and two
+    more harmonics stand out, nor when the comb elsewhere lacks its fundamental (a series of
+    intermodulation lines, not a shaft)."""
+    far = [16.35 * k for k in range(1, 6)]
+    doubted = resolve_speed(_tones(far), FS, 900.0, geometry=GEOMETRY)
+    assert doubted.shaft_hz == 15.0 and "sit at 981 rpm, +9.0% from the 900 rpm given" in doubted.doubt
+    own = resolve_speed(_tones([*far, 15.0, 30.0, 60.0]), FS, 900.0, geometry=GEOMETRY)
+    assert (own.shaft_hz, own.doubt) == (15.0, None)
+    no_fundamental = resolve_speed(_tones(far[1:]), FS, 900.0, geometry=GEOMETRY)
+    assert (no_fundamental.shaft_hz, no_fundamental.doubt) == (15.0, None)
