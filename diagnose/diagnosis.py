@@ -155,9 +155,9 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
             raise SpeedUnreadable(speed.doubt) from None
         raise
     call = _model_call(model, features, speed.doubt)
-    change = call_change(call.window_calls, window_starts(len(signal), windows.shape[1]) / fs_hz,
-                         len(signal) / fs_hz)
-    from_s = change.at_s if change and change.after == call.fault_type else 0.0   # where it is called
+    shift = call_change(call.window_calls, window_starts(len(signal), windows.shape[1]) / fs_hz,
+                        len(signal) / fs_hz)                    # the windows' calls changing part-way
+    from_s = shift.at_s if shift and shift.after == call.fault_type else 0.0     # where it is called
     part = signal[round(from_s * fs_hz):]
     ev, lines = _evidence(part, fs_read, shaft_read, geometry, scale)
     knocking = looseness_warning(ev)
@@ -171,11 +171,11 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     on_shaft_comb = shaft_comb_warning(verdict, ev)
     warnings += [on_shaft_comb] if on_shaft_comb else []
     reasons = [*call.reasons, *reasons]
-    if change and verdict == "healthy" and {change.before, change.after} - {"healthy"}:
+    if shift and verdict == "healthy" and {shift.before, shift.after} - {"healthy"}:
         verdict = UNCERTAIN                      # a fault in one run of windows is no sound machine
-        reasons.append(change.describe())
-    elif change:
-        warnings.append(change.describe())
+        reasons.append(shift.describe())
+    elif shift:
+        warnings.append(shift.describe())
     flatness = spectral_flatness(head, fs_hz)
     if flatness > WHITE_FLATNESS:
         warnings.append(f"the spectrum is flat like white noise (flatness {flatness:.2f}): no "

@@ -38,7 +38,7 @@ from .shaft_tracking import track_shaft_harmonic
 
 SHAFT_LINES_MAX_S = 30.0
 """Length of recording (s) whose shaft lines are read."""
-SPEED_HINT_OFFSET = 0.005
+SPEED_CONFIRM_OFFSET = 0.005
 """Relative range (0.5 %) about a given speed within which a clear shaft comb confirms it."""
 SPEED_SEARCH_WIDE = 0.15
 """Relative range searched about a given speed (+-15 %) for a clear shaft comb beyond the
@@ -122,14 +122,14 @@ def _estimated_speed(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry
 
 def _given_speed(signal: np.ndarray, fs_hz: float, given_hz: float, given_as: str) -> Speed:
     """The given speed (Hz), checked against the shaft combs of ``signal``
-    (:func:`_clear_comb`): kept when one sits within :data:`SPEED_HINT_OFFSET` (or the comb's
+    (:func:`_clear_comb`): kept when one sits within :data:`SPEED_CONFIRM_OFFSET` (or the comb's
     resolution) of it or when none stands out within ``SPEED_TOLERANCE``; else the speed of
     the one within it, named as read from the shaft lines. With none there, and the given
     speed's own 1x and two more harmonics not standing out either, one further off (up to
     :data:`SPEED_SEARCH_WIDE`) doubts the given speed, which the fault-line search cannot then
     allow for."""
     resolution = 2.0 * fs_hz / len(signal) / SHAFT_HARMONICS      # two steps of the comb's, Hz
-    confirm = max(SPEED_HINT_OFFSET, resolution / given_hz)
+    confirm = max(SPEED_CONFIRM_OFFSET, resolution / given_hz)
     if _clear_comb(signal, fs_hz, given_hz, confirm) is not None:
         return Speed(given_hz, given_as)
     near = _clear_comb(signal, fs_hz, given_hz, SPEED_TOLERANCE)
