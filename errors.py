@@ -6,3 +6,7 @@ class InputError(ValueError):
 
     The command line prints the message and exits with code 2, never a traceback.
     """
+
+
+class ColumnNotFound(InputError):
+    """A ``--column`` the file does not hold (a column, variable or channel)."""

@@ -32,7 +32,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.signal import resample_poly
 
-from ..errors import InputError
+from ..errors import ColumnNotFound, InputError
 from ..simulate.geometry import BearingGeometry
 from .band_tones import dominant_tones, without_tones
 from .clean_stretch import longest_clean_stretch
@@ -62,6 +62,7 @@ from .speed_source import (
     resolve_speed,
     speed_drift_warning,
 )
+from .text_tables import listing
 from .verdict import UNCERTAIN, Diagnosis, LineEvidence
 from .verdict_checks import (
     FAMILY_OF_FAULT,
@@ -413,7 +414,14 @@ def diagnose_file(path: Path, model: BearingDiagnosisModel, *, geometry: Bearing
         signal, fs = resample_to(signal, fs, resample_hz), float(resample_hz)
     baseline = baseline_fs = None
     if baseline_path is not None:
-        base = _read_rated(baseline_path, baseline_fs_hz, column, "--baseline-fs HZ", fallback_fs_hz=fs_hz)
+        try:
+            base = _read_rated(baseline_path, baseline_fs_hz, column, "--baseline-fs HZ",
+                               fallback_fs_hz=fs_hz)
+        except ColumnNotFound:      # --column names the recording's: the baseline must share it
+            listed = read_recording(baseline_path, fs_hz=baseline_fs_hz or fs_hz).channels
+            raise InputError(f"{path}: its baseline {baseline_path} has no column {column!r} (it holds "
+                             f"{listing(list(listed)) or 'one signal'}); --column reads the same column of "
+                             "both: give a baseline recorded on the same channels") from None
         baseline, baseline_fs = base.signal, base.fs_hz
         if channel.column is not None:
             baseline = _order_tracked(base, baseline_path, base.fs_hz, channel, shaft_hz=rpm / 60.0)[0].signal

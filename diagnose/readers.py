@@ -23,7 +23,7 @@ import numpy as np
 import scipy.io
 from scipy.io import wavfile
 
-from ..errors import InputError
+from ..errors import ColumnNotFound, InputError
 from .text_tables import FileSignal, listing, looks_like_time, read_text_table
 
 MAX_SAMPLES = 20_000_000
@@ -226,7 +226,7 @@ def _pick_channel(path: Path, array: np.ndarray, column: str | int | None, max_s
     if column is not None:
         index = _channel_index(column)
         if index is None or index >= n_channels:
-            raise InputError(f"{path} has {n_channels} channel(s) (shape {array.shape}): no channel "
+            raise ColumnNotFound(f"{path} has {n_channels} channel(s) (shape {array.shape}): no channel "
                              f"{column!r}; give --column as a number from 0 to {n_channels - 1}")
     elif n_channels > 1:
         first = np.asarray(np.take(array, 0, axis=1 - sample_axis), dtype=np.float64)
@@ -523,7 +523,7 @@ def _choose_variable(path: Path, candidates: dict[str, tuple], column: str | int
             raise InputError(f"{path}: --column {column} could be any of {listing(named)}; give "
                              "one of them in full")
     if column is not None and not (len(candidates) == 1 and _channel_index(column) is not None):
-        raise InputError(f"{path} has no variable {column!r}; give --column as one of: {variables}")
+        raise ColumnNotFound(f"{path} has no variable {column!r}; give --column as one of: {variables}")
     if len(candidates) == 1:
         return next(iter(candidates)), column, []
     for why, chosen in (("drive end", [name for name in candidates if name.lower().endswith("_de_time")]),

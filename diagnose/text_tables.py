@@ -21,7 +21,7 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
-from ..errors import InputError
+from ..errors import ColumnNotFound, InputError
 
 SNIFF_BYTES = 1 << 20
 """Bytes read to sniff the layout; the first line must end within them."""
@@ -382,7 +382,7 @@ def _resolve_column(path: Path, layout: _Layout, names: list[str], column: str |
     columns = listing([f"{j} {name!r}" for j, name in enumerate(names)])
     j = _column_index(column, names)
     if j is None:
-        raise InputError(f"{path} has no column {column!r}; its columns are {columns} (give --column as "
+        raise ColumnNotFound(f"{path} has no column {column!r}; its columns are {columns} (give --column as "
                          "a name or 0-based index)")
     if layout.kinds[j] != "num":
         raise InputError(f"column {names[j]!r} of {path} holds no numbers; choose one of {columns}")

@@ -392,3 +392,16 @@ def test_a_baseline_file_that_states_its_rate_is_read_at_it_not_at_the_recording
                  "--model", str(small_model_file), "--baseline", str(tmp_path / "before.csv"), "--json"]) == 0
     change = json.loads(capsys.readouterr().out)["baseline"]["change_db"]
     assert abs(change["outer"]) < 1.0, change
+
+
+def test_a_baseline_without_the_column_read_says_it_must_share_the_recordings_columns(small_model_file,
+                                                                                        tmp_path, capsys):
+    x = _signal("outer", 5)
+    pd.DataFrame({"a": x, "b": x[::-1]}).to_csv(tmp_path / "two.csv", index=False)
+    pd.DataFrame({"accel": _signal("healthy", 6)}).to_csv(tmp_path / "one.csv", index=False)
+    argv = ["diagnose", str(tmp_path / "two.csv"), "--fs", str(FS), "--bearing", "6205", "--rpm", "1797",
+            "--model", str(small_model_file), "--baseline", str(tmp_path / "one.csv")]
+    assert main([*argv, "--column", "b"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "its baseline" in err[0] and "has no column 'b' (it holds accel)" in err[0]
+    assert "give a baseline recorded on the same channels" in err[0]
