@@ -1,4 +1,4 @@
-"""The longest stretch of a recording free of dropouts and bursts.
+"""Dropouts and bursts in a recording, and the recording with them left out.
 
 A sensor that drops out (constant or near-silent samples), or a knock, a cable jolt or an
 electrical burst far louder than the rest, spoils an envelope spectrum read across it: a burst
@@ -6,10 +6,12 @@ or a step in the signal's level is one huge impulse whose flat spectrum buries e
 line, and a dropout fills the windows the model reads with nothing. The recording is cut into
 blocks of :data:`BLOCK_REVS` shaft turns (enough to hold every modulation of a fault's impacts:
 the cage turns once in under three); a block is *spoiled* when the rms about its own mean
-stands :data:`DEAD_DB` under the median block's, or :data:`BURST_DB` over it in a run of at
-most :data:`MAX_BURST_S`, and the recording is then diagnosed on its longest run of unspoiled
-blocks (:func:`longest_clean_stretch`). A step
-spoils only the block it falls in, as each block's rms is taken about its own mean.
+stands :data:`DEAD_DB` under the median of the live blocks, or :data:`BURST_DB` over it in a
+run of at most :data:`MAX_BURST_S` (:func:`spoiled_stretches`). The spoiled blocks are then
+left out (:func:`left_out`): zeroed, each clean run about its own mean (a step between runs is
+gone), and no window the model reads overlaps them. Everything else, on either side, is read.
+A burst may be the fault itself, loud at part of the load: the rest alone then cannot call the
+machine sound (:attr:`Spoiled.bursts`).
 """
 
 from __future__ import annotations
@@ -28,62 +30,84 @@ DEAD_DB = 40.0
 """A block this many dB under the median block's rms is a dropout (a live sensor's noise floor
 moves by a few dB, not by a factor of 100)."""
 BURST_DB = 20.0
-"""A block this many dB over the median block's rms is loud: ten times the rms of the rest,
-which a fault's own impacts, spread over every block, do not reach."""
+"""A block this many dB over the median block's rms is loud: ten times the rms of the rest."""
 MAX_BURST_S = 1.0
 """Longest run of loud blocks that is a burst, s (or :data:`MAX_BURST_BLOCKS`, if longer); a
-longer one is the machine running louder (a fault showing at part of the load), which is not
-cut: :mod:`~ballpass.diagnose.window_changes` speaks for it."""
+longer one is the machine running louder (a fault showing at part of the load), which is kept:
+:mod:`~ballpass.diagnose.window_changes` speaks for it."""
 MAX_BURST_BLOCKS = 3
 """Loud blocks a burst may span however short they are."""
 MIN_BLOCKS = 8
 """Blocks a recording needs for its median to stand for the rest (fewer: not checked)."""
 
 
-class CleanStretch(NamedTuple):
-    """A recording's longest clean stretch, in samples, and what was cut from it (one warning,
-    or None when nothing was)."""
+class Spoiled(NamedTuple):
+    """A recording's spoiled stretches: their (start, stop) samples, whether any is a burst,
+    and what they are, in seconds (empty when there are none)."""
 
-    start: int
-    stop: int
-    warning: str | None
+    stretches: tuple[tuple[int, int], ...]
+    bursts: bool
+    where: str
+
+    @property
+    def warning(self) -> str | None:
+        """One sentence naming the stretches left out (None when there are none)."""
+        if not self.stretches:
+            return None
+        return (f"the recording is spoiled at {self.where}: a dropout, or a knock, jolt or electrical "
+                "burst far louder than the rest, would bury the fault lines; left out of the analysis")
 
 
-def longest_clean_stretch(signal: np.ndarray, fs_hz: float, shaft_hz: float,
-                          min_duration_s: float) -> CleanStretch:
-    """The longest run of unspoiled blocks of ``signal`` (at ``fs_hz``, Hz; blocks of
-    :data:`BLOCK_REVS` turns of a shaft at ``shaft_hz``, Hz), with a warning naming every spoiled
-    stretch in seconds; the whole signal when none is spoiled or it holds under
-    :data:`MIN_BLOCKS` blocks. Refused when no clean run is ``min_duration_s`` long."""
+NOTHING_SPOILED = Spoiled((), False, "")
+
+
+def spoiled_stretches(signal: np.ndarray, fs_hz: float, shaft_hz: float) -> Spoiled:
+    """The dropouts and bursts of ``signal`` (at ``fs_hz``, Hz), in blocks of :data:`BLOCK_REVS`
+    turns of a shaft at ``shaft_hz`` (Hz); none when it holds under :data:`MIN_BLOCKS` blocks."""
     block = max(round(max(BLOCK_REVS / shaft_hz, MIN_BLOCK_S) * fs_hz), 2)
     n_blocks = len(signal) // block
     if n_blocks < MIN_BLOCKS:
-        return CleanStretch(0, len(signal), None)
-    blocks = signal[:n_blocks * block].reshape(n_blocks, block)
-    rms = np.std(blocks, axis=1)
+        return NOTHING_SPOILED
+    rms = np.std(signal[:n_blocks * block].reshape(n_blocks, block), axis=1)
     if not np.any(rms > 0.0):        # constant: the signal checks speak for it
-        return CleanStretch(0, len(signal), None)
-    typical = np.median(rms[rms > 0.0])       # of the live blocks, however long a dropout
+        return NOTHING_SPOILED
     with np.errstate(divide="ignore"):
-        level_db = 20.0 * np.log10(rms / typical)
-    dead, burst = level_db < -DEAD_DB, np.zeros(n_blocks, dtype=bool)
+        level_db = 20.0 * np.log10(rms / np.median(rms[rms > 0.0]))   # of the live blocks
+    dead = level_db < -DEAD_DB
     longest_burst = max(MAX_BURST_BLOCKS, round(MAX_BURST_S * fs_hz / block))
-    for a, b in _runs(level_db > BURST_DB):
-        burst[a:b] = b - a <= longest_burst
-    spoiled = dead | burst
-    if not spoiled.any():
-        return CleanStretch(0, len(signal), None)
-    first, last = max(_runs(~spoiled), key=lambda run: run[1] - run[0])
-    start, stop = first * block, (len(signal) if last == n_blocks else last * block)
+    bursts = [(a, b) for a, b in _runs(level_db > BURST_DB) if b - a <= longest_burst]
+    runs = sorted(_runs(dead) + bursts)
+    if not runs:
+        return NOTHING_SPOILED
     cut = "; ".join(f"{a * block / fs_hz:.1f}-{b * block / fs_hz:.1f} s ({_what(level_db[a:b])})"
-                    for a, b in sorted(_runs(dead) + _runs(burst)))
-    if (stop - start) / fs_hz < min_duration_s:
-        raise InputError(f"the recording is spoiled at {cut}, and no stretch between is "
+                    for a, b in runs)
+    stretches = tuple((a * block, len(signal) if b == n_blocks else b * block) for a, b in runs)
+    return Spoiled(stretches, bool(bursts), cut)
+
+
+def left_out(signal: np.ndarray, spoiled: Spoiled, min_duration_s: float, fs_hz: float) -> np.ndarray:
+    """``signal`` with its spoiled stretches zeroed and each clean run about its own mean;
+    refused when no clean run is ``min_duration_s`` (s) long."""
+    if not spoiled.stretches:
+        return signal
+    out = np.zeros_like(signal)
+    edges = [0, *(i for stretch in spoiled.stretches for i in stretch), len(signal)]
+    clean = [(a, b) for a, b in zip(edges[::2], edges[1::2], strict=True) if b > a]
+    if not clean or max(b - a for a, b in clean) < min_duration_s * fs_hz:
+        raise InputError(f"the recording is spoiled at {spoiled.where}, and no stretch between is "
                          f"{min_duration_s:g} s long; check the sensor and its cable, and record again")
-    return CleanStretch(start, stop, (
-        f"the recording is spoiled at {cut}: a dropout, or a knock, jolt or electrical burst far "
-        f"louder than the rest, buries the fault lines; diagnosed on its longest clean stretch, "
-        f"{start / fs_hz:.1f}-{stop / fs_hz:.1f} s"))
+    for a, b in clean:
+        out[a:b] = signal[a:b] - signal[a:b].mean()
+    return out
+
+
+def overlaps(spoiled: Spoiled, starts: np.ndarray, length: int) -> np.ndarray:
+    """Which windows (first samples ``starts``, ``length`` samples long) overlap a spoiled
+    stretch."""
+    hit = np.zeros(len(starts), dtype=bool)
+    for a, b in spoiled.stretches:
+        hit |= (starts < b) & (starts + length > a)
+    return hit
 
 
 def _what(level_db: np.ndarray) -> str:

@@ -35,7 +35,7 @@ from scipy.signal import resample_poly
 from ..errors import ColumnNotFound, InputError
 from ..simulate.geometry import BearingGeometry
 from .band_tones import dominant_tones, without_tones
-from .clean_stretch import longest_clean_stretch
+from .clean_stretch import Spoiled, left_out, overlaps, spoiled_stretches
 from .electrical_lines import line_frequency_tones
 from .features import envelope_evidence, extract_features
 from .looseness import looseness_warning
@@ -137,8 +137,8 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     speed wanders, see :func:`~ballpass.diagnose.speed_source.follow_speed_changes`)."""
     window_s = float(model.metadata_["record_duration_s"])
     warnings = check_signal(signal, fs_hz, min_duration_s=min(window_s, 0.5))
-    signal, spoiled = _clean_part(signal, fs_hz, rpm, min(window_s, 0.5))
-    warnings += [spoiled] if spoiled else []
+    signal, spoiled = _spoiled_left_out(signal, fs_hz, rpm, min(window_s, 0.5))
+    warnings += [spoiled.warning] if spoiled.warning else []
     speed = resolve_speed(signal, fs_hz, rpm, speed_source, speed_range_hz, geometry)
     tracking_note = None
     if follow_speed and speed_range_hz is None:
@@ -147,6 +147,9 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     warnings += [drift] if drift else []
     scale, scale_note, windows = _analysis_scale(signal, fs_hz, speed, geometry, window_s,
                                                  model.healthy_peak_sk_)
+    if spoiled.stretches and tracking_note:        # found again where the tracking moved them
+        spoiled = spoiled._replace(stretches=spoiled_stretches(signal, fs_hz, speed.shaft_hz).stretches)
+    windows, starts = _clear_windows(windows, len(signal), spoiled)
     fs_read, shaft_read = fs_hz * scale, speed.shaft_hz * scale      # as analysed
     try:
         check_recording_holds(geometry, speed.shaft_hz, fs_hz, len(signal) / fs_hz, window_s, scale)
@@ -156,8 +159,8 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
             raise SpeedUnreadable(speed.doubt) from None
         raise
     call = _model_call(model, features, speed.doubt)
-    shift = call_change(call.window_calls, window_starts(len(signal), windows.shape[1]) / fs_hz,
-                        len(signal) / fs_hz)                    # the windows' calls changing part-way
+    starts_s = starts / fs_hz
+    shift = call_change(call.window_calls, starts_s, len(signal) / fs_hz)   # the calls change part-way
     from_s = shift.at_s if shift and shift.after == call.fault_type else 0.0     # where it is called
     part = signal[round(from_s * fs_hz):]
     ev, lines = _evidence(part, fs_read, shaft_read, geometry, scale)
@@ -177,6 +180,10 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         reasons.append(shift.describe())
     elif shift:
         warnings.append(shift.describe())
+    if spoiled.bursts and verdict == "healthy":      # the loud part may be the fault itself
+        verdict = UNCERTAIN
+        reasons.append("parts far louder than the rest were left out, and they may be the fault "
+                       "itself (loud at part of the load): the rest alone cannot call the machine sound")
     flatness = spectral_flatness(head, fs_hz)
     if flatness > WHITE_FLATNESS:
         warnings.append(f"the spectrum is flat like white noise (flatness {flatness:.2f}): no "
@@ -190,8 +197,10 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         base_fs = baseline_fs_hz or fs_hz
         try:
             check_signal(baseline, base_fs, min_duration_s=min(window_s, 0.5))
-            baseline, spoiled = _clean_part(baseline, base_fs, speed.shaft_hz * 60.0, min(window_s, 0.5))
-            notes = [*(notes or []), *([f"the baseline: {spoiled}"] if spoiled else [])]
+            baseline, base_spoiled = _spoiled_left_out(baseline, base_fs, speed.shaft_hz * 60.0,
+                                                       min(window_s, 0.5))
+            if base_spoiled.warning:
+                notes = [*(notes or []), f"the baseline: {base_spoiled.warning}"]
             if follow_speed and speed_range_hz is None:
                 baseline, base_note = follow_baseline_speed(baseline, base_fs, speed.shaft_hz)
                 notes = [*(notes or []), *([base_note] if base_note else [])]
@@ -200,8 +209,9 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
             common_s = min(len(part) / fs_hz, len(baseline) / base_fs)     # lines grow with length:
             _, base_lines = _evidence(baseline[:round(common_s * base_fs)], base_fs * scale,   # compare
                                       shaft_read, geometry, scale)                      # like with like
-            base_features = extract_features(windows_of(baseline, base_fs * scale, window_s),
-                                             base_fs * scale, shaft_read, geometry)
+            base_windows = _clear_windows(windows_of(baseline, base_fs * scale, window_s), len(baseline),
+                                          base_spoiled)[0]
+            base_features = extract_features(base_windows, base_fs * scale, shaft_read, geometry)
         except InputError as exc:
             raise InputError(f"its baseline: {exc}") from None
         now_lines = (lines if round(common_s * fs_hz) >= len(part) else
@@ -222,6 +232,7 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         size_mm=size, size_interval_mm=interval, shaft_hz=speed.shaft_hz,
         shaft_source=speed.source, fs_hz=float(fs_hz), analysis_fs_hz=float(ev.analysis_fs_hz),
         duration_s=len(signal) / fs_hz, n_windows=len(windows), window_agreement=call.agreement,
+        windows=[{"start_s": float(t), "type": c} for t, c in zip(starts_s, call.window_calls, strict=True)],
         bearing=geometry.name, evidence=lines, reasons=reasons, warnings=warnings,
         notes=[*(notes or []), *([tracking_note] if tracking_note else []), *scale_note, *span_note,
                *_bandwidth_note(fs_hz, scale, call.fault_type),
@@ -232,14 +243,26 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     )
 
 
-def _clean_part(signal: np.ndarray, fs_hz: float, rpm: float | str | None,
-                min_duration_s: float) -> tuple[np.ndarray, str | None]:
-    """The longest stretch of ``signal`` free of dropouts and bursts, in blocks of the given
-    speed's turns (of the slowest shaft ``--rpm auto`` searches when none is given), and the
-    warning naming what was cut (:mod:`~ballpass.diagnose.clean_stretch`)."""
+def _spoiled_left_out(signal: np.ndarray, fs_hz: float, rpm: float | str | None,
+                      min_duration_s: float) -> tuple[np.ndarray, Spoiled]:
+    """``signal`` with its dropouts and bursts left out, found in blocks of the given speed's
+    turns (of the slowest shaft ``--rpm auto`` searches when none is given), and what they are
+    (:mod:`~ballpass.diagnose.clean_stretch`)."""
     given = isinstance(rpm, int | float) and math.isfinite(rpm) and rpm > 0
-    stretch = longest_clean_stretch(signal, fs_hz, rpm / 60.0 if given else SEARCH_MIN_HZ, min_duration_s)
-    return signal[stretch.start:stretch.stop], stretch.warning
+    spoiled = spoiled_stretches(signal, fs_hz, rpm / 60.0 if given else SEARCH_MIN_HZ)
+    return left_out(signal, spoiled, min_duration_s, fs_hz), spoiled
+
+
+def _clear_windows(windows: np.ndarray, n_samples: int, spoiled: Spoiled) -> tuple[np.ndarray, np.ndarray]:
+    """The windows (as :func:`windows_of` cut them from ``n_samples``) that overlap no spoiled
+    stretch, and their first samples; refused when none is left."""
+    starts = window_starts(n_samples, windows.shape[1])
+    keep = ~overlaps(spoiled, starts, windows.shape[1])
+    if not keep.any():
+        raise InputError(f"the recording is spoiled at {spoiled.where}, and no window of "
+                         f"{windows.shape[1]} samples between is clear of it; check the sensor and its "
+                         "cable, and record again")
+    return windows[keep], starts[keep]
 
 
 class _ModelCall(NamedTuple):

@@ -253,6 +253,8 @@ def speed_drift_warning(signal: np.ndarray, fs_hz: float, shaft_hz: float) -> st
         return None
     speeds = []
     for part in np.array_split(head, DRIFT_PARTS):
+        if np.ptp(part) == 0.0:          # a stretch left out (zeroed) has no shaft lines to read
+            continue
         found, lines_db = read_shaft_speed(part, fs_hz, shaft_hz)
         if np.sum(lines_db >= SHAFT_LINE_DB) >= MIN_SHAFT_LINES:
             speeds.append(found)

@@ -85,6 +85,9 @@ class Diagnosis:
     time_scale: float = 1.0
     """Factor the recording's time axis was scaled by for the analysis (1: as recorded; see
     :mod:`~ballpass.diagnose.speed_scaling`)."""
+    windows: list[dict] = field(default_factory=list)
+    """Every window read: its start (``start_s``, s into the recording) and its own top type
+    (``type``), in time order."""
     evidence_read_from: str | None = None
     """The fault call whose lines and sidebands explain the other families' in ``evidence``;
     None: each family read against the shaft orders and the stronger families' lines."""

@@ -1,11 +1,11 @@
-"""The longest stretch of a recording free of dropouts and bursts."""
+"""Dropouts and bursts in a recording, and the recording with them left out."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from ballpass.diagnose.clean_stretch import BURST_DB, DEAD_DB, longest_clean_stretch
+from ballpass.diagnose.clean_stretch import BURST_DB, DEAD_DB, left_out, overlaps, spoiled_stretches
 from ballpass.errors import InputError
 from ballpass.simulate.catalogue import bearing_by_name
 from ballpass.simulate.records import RecordSpec, Resonance, synthesize
@@ -27,39 +27,55 @@ def _fault(fault: str, shaft_hz: float = SHAFT_HZ, duration_s: float = 6.0, seed
 def test_a_recording_of_a_fault_is_not_spoiled_by_its_own_impacts(fault, shaft_hz):
     """Clear impacts, even a slow shaft's few per second, fill every block of three turns."""
     x = _fault(fault, shaft_hz, duration_s=3 * 8 / shaft_hz + 1)
-    assert longest_clean_stretch(x, FS, shaft_hz, 0.5) == (0, x.size, None)
+    spoiled = spoiled_stretches(x, FS, shaft_hz)
+    assert spoiled.stretches == () and spoiled.warning is None and left_out(x, spoiled, 0.5, FS) is x
 
 
-def test_a_dropout_is_cut_and_named_in_seconds():
+def test_a_dropout_is_named_in_seconds_and_left_out_with_both_sides_kept():
     x = _fault("outer")
     x[2 * BLOCK * 5:2 * BLOCK * 8] = 0.0             # 1.0-1.6 s silent (blocks of 0.1 s)
-    start, stop, warning = longest_clean_stretch(x, FS, SHAFT_HZ, 0.5)
-    assert (start, stop) == (2 * BLOCK * 8, x.size)
-    assert "spoiled at 1.0-1.6 s (dead, silent)" in warning and "stretch, 1.6-6.0 s" in warning
+    spoiled = spoiled_stretches(x, FS, SHAFT_HZ)
+    assert spoiled.stretches == ((2 * BLOCK * 5, 2 * BLOCK * 8),) and not spoiled.bursts
+    assert "spoiled at 1.0-1.6 s (dead, silent)" in spoiled.warning and "left out" in spoiled.warning
+    kept = left_out(x, spoiled, 0.5, FS)
+    np.testing.assert_allclose(kept[:BLOCK * 10], x[:BLOCK * 10] - x[:BLOCK * 10].mean())
+    assert np.all(kept[2 * BLOCK * 5:2 * BLOCK * 8] == 0.0) and np.std(kept[BLOCK * 16:]) > 0
     x[2 * BLOCK * 5:2 * BLOCK * 8] = 10 ** (-(DEAD_DB + 5) / 20) * np.std(x) * np.sin(np.arange(6 * BLOCK))
-    assert "(dead, " in longest_clean_stretch(x, FS, SHAFT_HZ, 0.5).warning     # a dead sensor's hiss
+    assert "(dead, " in spoiled_stretches(x, FS, SHAFT_HZ).warning     # a dead sensor's hiss
     y = _fault("outer")
     y[BLOCK * 10:BLOCK * 45] = 0.0                        # dead for most of the recording
-    start, stop, warning = longest_clean_stretch(y, FS, SHAFT_HZ, 0.5)
-    assert (start, stop) == (BLOCK * 45, y.size) and "1.0-4.5 s (dead, silent)" in warning
+    assert spoiled_stretches(y, FS, SHAFT_HZ).stretches == ((BLOCK * 10, BLOCK * 45),)
 
 
-def test_a_step_spoils_only_its_own_block():
+def test_a_step_spoils_only_its_own_block_and_the_levels_either_side_are_taken_apart():
     x = _fault("healthy")
     x[round(4.05 * FS):] += 1000 * np.std(x)
-    start, stop, warning = longest_clean_stretch(x, FS, SHAFT_HZ, 0.5)
+    spoiled = spoiled_stretches(x, FS, SHAFT_HZ)
     step_block = round(4.05 * FS) // BLOCK
-    assert (start, stop) == (0, step_block * BLOCK)
-    assert "dB over the rest" in warning and warning.count(" s (") == 1
+    assert spoiled.stretches == ((step_block * BLOCK, (step_block + 1) * BLOCK),) and spoiled.bursts
+    kept = left_out(x, spoiled, 0.5, FS)
+    assert abs(kept[(step_block + 1) * BLOCK:].mean()) < 1e-9
+    assert np.max(np.abs(kept)) < 10 * np.std(x[:BLOCK * 30])
 
 
-def test_a_burst_just_under_the_limit_is_kept():
+def test_a_burst_just_under_the_limit_is_kept_and_a_long_loud_stretch_is_the_machine():
     x = _fault("healthy")
     block = slice(20 * BLOCK, 21 * BLOCK)
     x[block] *= 10 ** ((BURST_DB - 3) / 20) * np.std(x) / np.std(x[block])
-    assert longest_clean_stretch(x, FS, SHAFT_HZ, 0.5).warning is None
+    assert spoiled_stretches(x, FS, SHAFT_HZ).warning is None
     x[block] *= 10 ** (6 / 20)
-    assert "a burst, 23 dB over the rest" in longest_clean_stretch(x, FS, SHAFT_HZ, 0.5).warning
+    assert "a burst, 23 dB over the rest" in spoiled_stretches(x, FS, SHAFT_HZ).warning
+    y = _fault("healthy")
+    y[round(2.0 * FS):round(4.0 * FS)] *= 10 ** (30 / 20)      # two seconds louder: not a burst
+    assert spoiled_stretches(y, FS, SHAFT_HZ).warning is None
+
+
+def test_windows_overlapping_a_stretch_are_found():
+    x = _fault("outer")
+    x[BLOCK * 10:BLOCK * 12] = 0.0
+    spoiled = spoiled_stretches(x, FS, SHAFT_HZ)
+    starts = np.array([0, BLOCK * 9, BLOCK * 11, BLOCK * 12])
+    assert overlaps(spoiled, starts, BLOCK).tolist() == [False, False, True, False]
 
 
 def test_no_clean_stretch_long_enough_is_refused():
@@ -67,16 +83,7 @@ def test_no_clean_stretch_long_enough_is_refused():
     for k in range(0, x.size // BLOCK, 3):              # a dropout every third block
         x[k * BLOCK:(k + 1) * BLOCK] = 0.0
     with pytest.raises(InputError, match=r"no stretch between is 0.5 s long; check the sensor"):
-        longest_clean_stretch(x, FS, SHAFT_HZ, 0.5)
+        left_out(x, spoiled_stretches(x, FS, SHAFT_HZ), 0.5, FS)
     short = _fault("outer", duration_s=0.5)               # under 8 blocks: not checked
     short[:BLOCK] = 0.0
-    assert longest_clean_stretch(short, FS, SHAFT_HZ, 0.5) == (0, short.size, None)
-
-
-def test_a_long_loud_stretch_is_the_machine_not_a_burst():
-    """Two seconds at 30 dB over the rest (a fault showing at part of the load) are not cut."""
-    x = _fault("healthy")
-    x[round(2.0 * FS):round(4.0 * FS)] *= 10 ** (30 / 20)
-    assert longest_clean_stretch(x, FS, SHAFT_HZ, 0.5).warning is None
-    x[round(5.0 * FS):round(5.5 * FS)] *= 10 ** (30 / 20)          # half a second of it is a burst
-    assert "5.0-5.5 s (a burst" in longest_clean_stretch(x, FS, SHAFT_HZ, 0.5).warning
+    assert spoiled_stretches(short, FS, SHAFT_HZ).stretches == ()

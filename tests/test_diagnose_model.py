@@ -572,10 +572,10 @@ def test_the_training_report_states_what_diagnose_will_do(small_model):
     assert "nan" not in text
 
 
-def test_a_step_or_dropout_is_cut_and_the_rest_diagnosed(small_model):
+def test_a_step_or_dropout_is_left_out_and_the_rest_diagnosed(small_model):
     """A level step of 1000 times the rms (a cable jolt) is one impulse whose flat spectrum would
-    bury every line; a 1.5 s dropout leaves windows of nothing. Both are cut, said in seconds,
-    and the fault in the rest is found with its lines."""
+    bury every line; a 1.5 s dropout leaves windows of nothing. Both are left out, said in
+    seconds, and the fault on both sides of them is found with its lines."""
     model, _ = small_model
     geometry = bearing_by_name("6205")
     signal, fs = _record("outer", seed=21, duration=6.0)
@@ -587,9 +587,24 @@ def test_a_step_or_dropout_is_cut_and_the_rest_diagnosed(small_model):
     for spoiled, what in [(stepped, "a burst"), (dropped, "dead, silent")]:
         result = diagnose_signal(spoiled, fs, geometry, model, rpm=1797.0)
         assert result.verdict == clean.verdict == "outer", result.to_text()
-        assert any(what in w and "diagnosed on its longest clean stretch" in w for w in result.warnings)
+        assert any(what in w and "left out of the analysis" in w for w in result.warnings)
         outer = next(e for e in result.evidence if e.family == "outer")
         assert outer.prominence_db > 10.0
+        starts = [w["start_s"] for w in result.windows]
+        assert starts[0] < 1.0 and starts[-1] > 4.0           # windows on both sides are read
+
+
+def test_a_loud_part_left_out_leaves_no_sound_machine(small_model):
+    """Half a second of a fault 25 dB louder than the sound machine around it is left out as a
+    burst, but it may be the fault itself: the rest cannot call the machine healthy."""
+    model, _ = small_model
+    geometry = bearing_by_name("6205")
+    sound, fs = _record("healthy", seed=23, duration=8.0)
+    loud, _ = _record("outer", seed=21, duration=0.5)
+    sound[round(4.0 * fs):round(4.5 * fs)] = loud * 10 ** (25 / 20) * np.std(sound) / np.std(loud)
+    result = diagnose_signal(sound, fs, geometry, model, rpm=1797.0)
+    assert result.verdict == UNCERTAIN, result.to_text()
+    assert any("may be the fault itself" in r for r in result.reasons)
 
 
 def test_a_fault_in_the_last_quarter_of_a_long_recording_is_not_called_healthy(small_model):
@@ -604,6 +619,9 @@ def test_a_fault_in_the_last_quarter_of_a_long_recording_is_not_called_healthy(s
     assert joined.verdict == UNCERTAIN and joined.fault_type == "healthy", joined.to_text()
     assert any("mostly healthy" in r and "mostly outer" in r for r in joined.reasons), joined.reasons
     assert any("evidence is read from 0-" in n and "of the 60 s recording" in n for n in joined.notes)
+    types = [w["type"] for w in joined.windows]
+    assert types[0] == "healthy" and types[-1] == "outer" and joined.windows[-1]["start_s"] > 45.0
+    assert [w["start_s"] for w in joined.windows] == sorted(w["start_s"] for w in joined.windows)
     alone = diagnose_signal(sound, fs, geometry, model, rpm=1797.0)
     assert alone.verdict == "healthy" and not any("calls change" in w for w in alone.warnings)
 
