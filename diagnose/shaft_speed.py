@@ -250,9 +250,25 @@ def read_shaft_speed(signal: NDArray[np.float64], fs_hz: float, nominal_hz: floa
     """One record's (shape (T,)) shaft frequency (Hz) refined within ``tolerance`` (relative)
     of ``nominal_hz``, and the prominence (dB) of its :data:`SHAFT_HARMONICS` harmonics, from
     one spectrum."""
-    x = as_records(signal)
-    shaft, lines_db = _comb_near(x, fs_hz, nominal_hz, tolerance, _log_prominence(x))
-    return float(shaft[0]), lines_db[0]
+    return ShaftSpectrum(signal, fs_hz).comb_near(nominal_hz, tolerance)
+
+
+class ShaftSpectrum:
+    """One record's (shape (T,)) spectrum at ``fs_hz`` (Hz), prepared once for reading its shaft
+    comb near several nominal speeds (:meth:`comb_near`, as :func:`read_shaft_speed` reads one)."""
+
+    def __init__(self, signal: NDArray[np.float64], fs_hz: float) -> None:
+        self._x = as_records(signal)
+        self._log_ratio = _log_prominence(self._x)
+        self.fs_hz = fs_hz
+        self.n_samples = self._x.shape[-1]
+
+    def comb_near(self, nominal_hz: float,
+                  tolerance: float = SPEED_TOLERANCE) -> tuple[float, NDArray[np.float64]]:
+        """The shaft frequency (Hz) refined within ``tolerance`` (relative) of ``nominal_hz``,
+        and the prominence (dB) of its :data:`SHAFT_HARMONICS` harmonics."""
+        shaft, lines_db = _comb_near(self._x, self.fs_hz, nominal_hz, tolerance, self._log_ratio)
+        return float(shaft[0]), lines_db[0]
 
 
 @dataclass(frozen=True)

@@ -31,6 +31,7 @@ from .shaft_speed import (
     SHAFT_HARMONICS,
     SHAFT_LINE_DB,
     SPEED_TOLERANCE,
+    ShaftSpectrum,
     estimate_shaft_speed,
     read_shaft_speed,
 )
@@ -128,20 +129,20 @@ def _given_speed(signal: np.ndarray, fs_hz: float, given_hz: float, given_as: st
     speed's own 1x and two more harmonics not standing out either, one further off (up to
     :data:`SPEED_SEARCH_WIDE`) doubts the given speed, which the fault-line search cannot then
     allow for."""
-    resolution = 2.0 * fs_hz / len(signal) / SHAFT_HARMONICS      # two steps of the comb's, Hz
-    confirm = max(SPEED_CONFIRM_OFFSET, resolution / given_hz)
-    if _clear_comb(signal, fs_hz, given_hz, confirm) is not None:
+    spectrum = ShaftSpectrum(signal, fs_hz)
+    confirm = _confirm_tolerance(spectrum, given_hz, SPEED_CONFIRM_OFFSET)
+    if _clear_comb(spectrum, given_hz, confirm) is not None:
         return Speed(given_hz, given_as)
-    near = _clear_comb(signal, fs_hz, given_hz, SPEED_TOLERANCE)
+    near = _clear_comb(spectrum, given_hz, SPEED_TOLERANCE)
     if near is not None and abs(near / given_hz - 1.0) >= confirm:
         return Speed(near, f"read from its shaft harmonics, {near / given_hz - 1.0:+.1%} from the "
                            f"{given_hz * 60:.0f} rpm {given_as}", given_hz=given_hz)
     if near is not None or not _comb_fits(fs_hz, given_hz, SPEED_SEARCH_WIDE):
         return Speed(given_hz, given_as)
-    own = read_shaft_speed(signal, fs_hz, given_hz, confirm)[1] >= SHAFT_LINE_DB
+    own = spectrum.comb_near(given_hz, confirm)[1] >= SHAFT_LINE_DB
     if own[0] and own.sum() >= RIVAL_SHAFT_LINES:         # its own 1x and two more stand out
         return Speed(given_hz, given_as)
-    far = _clear_comb(signal, fs_hz, given_hz, SPEED_SEARCH_WIDE)
+    far = _clear_comb(spectrum, given_hz, SPEED_SEARCH_WIDE)
     if far is None or abs(far / given_hz - 1.0) <= SPEED_TOLERANCE:
         return Speed(given_hz, given_as)
     return Speed(given_hz, given_as, doubt=(
@@ -150,17 +151,24 @@ def _given_speed(signal: np.ndarray, fs_hz: float, given_hz: float, given_as: st
         f"searched within; if the machine ran at that speed, give --rpm {far * 60:.0f}"))
 
 
-def _clear_comb(signal: np.ndarray, fs_hz: float, nominal_hz: float, tolerance: float) -> float | None:
-    """The shaft frequency (Hz) of the comb refined within ``tolerance`` (relative) of
+def _confirm_tolerance(spectrum: ShaftSpectrum, shaft_hz: float, floor: float) -> float:
+    """The relative range about ``shaft_hz`` (Hz) within which a comb of ``spectrum`` sits on
+    it: ``floor``, or two steps of the comb's resolution if wider."""
+    resolution_hz = 2.0 * spectrum.fs_hz / spectrum.n_samples / SHAFT_HARMONICS
+    return max(floor, resolution_hz / shaft_hz)
+
+
+def _clear_comb(spectrum: ShaftSpectrum, nominal_hz: float, tolerance: float) -> float | None:
+    """The shaft frequency (Hz) of the comb of ``spectrum`` refined within ``tolerance`` (relative) of
     ``nominal_hz`` when :data:`MIN_SHAFT_LINES` of its harmonics stand
     :data:`SHAFT_LINE_DB` out, its first among them (a comb without a fundamental is more often
     some other series: intermodulation of the bearing's lines with the shaft's), it is not the
     line frequency's, and it is not at the edge of the range (the comb it leans to lies beyond);
     else None."""
-    if not _comb_fits(fs_hz, nominal_hz, tolerance):
+    if not _comb_fits(spectrum.fs_hz, nominal_hz, tolerance):
         return None
-    found, lines_db = read_shaft_speed(signal, fs_hz, nominal_hz, tolerance)
-    grid_step = fs_hz / len(signal) / (4 * SHAFT_HARMONICS)          # the refinement's, Hz
+    found, lines_db = spectrum.comb_near(nominal_hz, tolerance)
+    grid_step = spectrum.fs_hz / spectrum.n_samples / (4 * SHAFT_HARMONICS)   # the refinement's, Hz
     at_edge = abs(found - nominal_hz) >= nominal_hz * tolerance - grid_step
     clear = lines_db[0] >= SHAFT_LINE_DB and np.sum(lines_db >= SHAFT_LINE_DB) >= MIN_SHAFT_LINES
     return found if clear and not at_edge and _line_frequency_of(found) is None else None
@@ -216,8 +224,8 @@ def baseline_speed_warning(baseline: np.ndarray, fs_hz: float, shaft_hz: float,
     its bearing combs (``geometry``) or the line frequency): its lines were read at a speed it did
     not run at, so its change is not like for like; None otherwise."""
     head = baseline[:round(SHAFT_LINES_MAX_S * fs_hz)]
-    resolution = 2.0 * fs_hz / len(head) / SHAFT_HARMONICS
-    if _clear_comb(head, fs_hz, shaft_hz, max(SPEED_TOLERANCE, resolution / shaft_hz)) is not None:
+    spectrum = ShaftSpectrum(head, fs_hz)
+    if _clear_comb(spectrum, shaft_hz, _confirm_tolerance(spectrum, shaft_hz, SPEED_TOLERANCE)) is not None:
         return None
     orders = _bearing_orders(geometry)
     found = estimate_shaft_speed(head, fs_hz, orders)
