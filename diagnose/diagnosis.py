@@ -52,7 +52,14 @@ from .preprocess import ANALYSIS_FS_HZ, RateTooLow, rational_ratio
 from .readers import read_recording
 from .shaft_speed import SEARCH_MIN_HZ
 from .signal_checks import WHITE_FLATNESS, check_signal, spectral_flatness
-from .speed_scaling import check_recording_holds, in_real_time, resonance_scale, time_scale
+from .speed_scaling import (
+    BandShift,
+    check_recording_holds,
+    in_real_time,
+    resonance_scale,
+    slow_shaft_band,
+    time_scale,
+)
 from .speed_source import (
     Speed,
     SpeedUnreadable,
@@ -109,11 +116,12 @@ def window_starts(n_samples: int, length: int) -> np.ndarray:
 
 
 def _evidence(signal: np.ndarray, fs_hz: float, shaft_hz: float,
-              geometry: BearingGeometry, scale: float = 1.0):
+              geometry: BearingGeometry, scale: float = 1.0, band_shift: BandShift | None = None):
     """The envelope evidence of ``signal`` read at ``fs_hz`` and ``shaft_hz`` (Hz, time-scaled
-    by ``scale``), its frequencies in real Hz, and the lines per fault family."""
+    by ``scale``, with a band moved by ``band_shift``), its frequencies in real Hz, and the lines
+    per fault family."""
     limit = round(EVIDENCE_MAX_S * fs_hz)
-    ev = in_real_time(envelope_evidence(signal[:limit], fs_hz, shaft_hz, geometry), scale)
+    ev = in_real_time(envelope_evidence(signal[:limit], fs_hz, shaft_hz, geometry), scale, band_shift)
     lines = [
         LineEvidence(fault, ev.fault_hz[family], tuple(float(h) for h in ev.harmonics_db[family]),
                      ev.clean_prominence_db[family], tuple(bool(c) for c in ev.clean_mask[family]),
@@ -145,8 +153,8 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         signal, speed, tracking_note = follow_speed_changes(signal, fs_hz, speed)
     drift = None if tracking_note else speed_drift_warning(signal, fs_hz, speed.shaft_hz)
     warnings += [drift] if drift else []
-    scale, scale_note, windows = _analysis_scale(signal, fs_hz, speed, geometry, window_s,
-                                                 model.healthy_peak_sk_)
+    scale, scale_note, windows, signal, band_shift = _analysis_scale(signal, fs_hz, speed, geometry,
+                                                                     window_s, model.healthy_peak_sk_)
     if spoiled.stretches and tracking_note:        # found again where the tracking moved them
         spoiled = spoiled._replace(stretches=spoiled_stretches(signal, fs_hz, speed.shaft_hz).stretches)
     windows, starts = _clear_windows(windows, len(signal), spoiled)
@@ -163,7 +171,7 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     shift = call_change(call.window_calls, starts_s, len(signal) / fs_hz)   # the calls change part-way
     from_s = shift.at_s if shift and shift.after == call.fault_type else 0.0     # where it is called
     part = signal[round(from_s * fs_hz):]
-    ev, lines = _evidence(part, fs_read, shaft_read, geometry, scale)
+    ev, lines = _evidence(part, fs_read, shaft_read, geometry, scale, band_shift)
     knocking = looseness_warning(ev)
     warnings += [knocking] if knocking else []
     head = part[:round(EVIDENCE_MAX_S * fs_hz)]         # its first EVIDENCE_MAX_S seconds
@@ -171,7 +179,8 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
                                     len(signal) / fs_hz, call.fault_type if from_s else None)
     verdict, reasons = _checked_verdict(call.verdict, ev, lines, head, fs_hz, features,
                                         model.healthy_peak_sk_,
-                                        lambda x: _evidence(x, fs_read, shaft_read, geometry, scale))
+                                        lambda x: _evidence(x, fs_read, shaft_read, geometry, scale,
+                                                            band_shift))
     on_shaft_comb = shaft_comb_warning(verdict, ev)
     warnings += [on_shaft_comb] if on_shaft_comb else []
     reasons = [*call.reasons, *reasons]
@@ -206,16 +215,19 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
                 notes = [*(notes or []), *([base_note] if base_note else [])]
             elsewhere = baseline_speed_warning(baseline, base_fs, speed.shaft_hz, geometry)
             warnings += [elsewhere] if elsewhere else []
+            if band_shift:                                  # read as the recording is
+                baseline = band_shift.apply(baseline, base_fs)
             common_s = min(len(part) / fs_hz, len(baseline) / base_fs)     # lines grow with length:
             _, base_lines = _evidence(baseline[:round(common_s * base_fs)], base_fs * scale,   # compare
-                                      shaft_read, geometry, scale)                      # like with like
+                                      shaft_read, geometry, scale, band_shift)          # like with like
             base_windows = _clear_windows(windows_of(baseline, base_fs * scale, window_s), len(baseline),
                                           base_spoiled)[0]
             base_features = extract_features(base_windows, base_fs * scale, shaft_read, geometry)
         except InputError as exc:
             raise InputError(f"its baseline: {exc}") from None
         now_lines = (lines if round(common_s * fs_hz) >= len(part) else
-                     _evidence(part[:round(common_s * fs_hz)], fs_read, shaft_read, geometry, scale)[1])
+                     _evidence(part[:round(common_s * fs_hz)], fs_read, shaft_read, geometry, scale,
+                               band_shift)[1])
         change = novelty(features, base_features, model.feature_columns)
         verdict, baseline_info = weigh_baseline(verdict, now_lines, base_lines, change)
         if "note" in baseline_info:
@@ -336,20 +348,27 @@ def _size_estimate(model: BearingDiagnosisModel, features, fault_type: str):
 
 
 def _analysis_scale(signal: np.ndarray, fs_hz: float, speed: Speed, geometry: BearingGeometry,
-                    window_s: float, healthy_sk: float) -> tuple[float, list[str], np.ndarray]:
-    """The time scale the recording is analysed at (:mod:`~ballpass.diagnose.speed_scaling`):
-    the shaft's (too fast or slow for the model), else, for a shaft that is not too slow, the
-    one bringing impacts ringing above the analysis range into it; the note saying why; and the
-    recording's windows at that scale."""
+                    window_s: float, healthy_sk: float):
+    """How the recording is analysed (:mod:`~ballpass.diagnose.speed_scaling`): time-scaled for a
+    shaft too fast or slow for the model; else, for one that is not too slow, the scale bringing
+    impacts ringing above the analysis range into it; for a slow one, with its impacts' band
+    moved down where the scaled analysis reads it. Returns the scale, the notes saying why, the
+    recording's windows at that scale, the recording as analysed and the band moved (or None)."""
     scale = time_scale(geometry, speed.shaft_hz, fs_hz, window_s)
+    notes = _scaling_note(scale, speed, window_s)
     windows = windows_of(signal, fs_hz * scale, window_s)
     if scale <= 1.0:
         high, note = resonance_scale(windows, fs_hz * scale, speed.shaft_hz * scale, geometry,
                                      window_s, healthy_sk)
         if note:
-            return (scale * high, [*_scaling_note(scale, speed, window_s), note],
-                    windows_of(signal, fs_hz * scale * high, window_s))
-    return scale, _scaling_note(scale, speed, window_s), windows
+            scaled = windows_of(signal, fs_hz * scale * high, window_s)
+            return scale * high, [*notes, note], scaled, signal, None
+        return scale, notes, windows, signal, None
+    band_shift, note = slow_shaft_band(windows, fs_hz, speed.shaft_hz, geometry, scale, healthy_sk)
+    if band_shift is None:
+        return scale, notes, windows, signal, None
+    moved = band_shift.apply(signal, fs_hz)
+    return scale, [*notes, note], windows_of(moved, fs_hz * scale, window_s), moved, band_shift
 
 
 def _evidence_span_note(from_s: float, span_s: float, duration_s: float, called: str | None) -> list[str]:

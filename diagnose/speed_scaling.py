@@ -13,7 +13,10 @@ frequency back in real Hz.
 
 What the recording holds still limits what can be read: a fast shaft's lines must be under
 the recording's own rate (the rate rule at the real speed), and a slow shaft needs a record as
-long as one scaled window.
+long as one scaled window. A slow shaft's recording, sped up by ``s > 1``, is read only below
+``4.5 kHz / s`` (576 Hz at 60 rpm on a 6205), where the impacts seldom ring: when a band above
+that stands out as impulsive, it is moved down in frequency to where it is read, its envelope
+untouched (:func:`slow_shaft_band`, :class:`BandShift`).
 
 The same scaling serves a recording whose impacts ring only above what the analysis rate
 holds (a 25.6 kHz recording with its bearing resonance at 6 kHz): when its most impulsive band
@@ -25,14 +28,16 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import NamedTuple
 
 import numpy as np
+import scipy.fft as sfft
 from numpy.typing import NDArray
 
 from ..errors import InputError
 from ..simulate.geometry import BearingGeometry
 from ..simulate.kinematics import fault_orders
-from .band_selection import floor_fits_shaft_hz, trim_events
+from .band_selection import band_floor_hz, floor_fits_shaft_hz, trim_events
 from .fault_bands import family_orders
 from .features import EnvelopeEvidence, max_shaft_hz, top_line_order
 from .kurtogram import WINDOW_LENGTHS, kurtogram
@@ -92,6 +97,43 @@ RESONANCE_WINDOWS = 8
 """Windows (spread over the recording) whose kurtogram looks for impulsive high bands."""
 
 
+class _Cells(NamedTuple):
+    """Kurtogram cells of a recording's windows that may hold impacts: above its fault lines,
+    at least as wide as they reach, under 95 % of its Nyquist frequency."""
+
+    low_hz: NDArray[np.float64]
+    high_hz: NDArray[np.float64]
+    sk: NDArray[np.float64]          # median spectral kurtosis over the windows
+
+
+def _impulsive_cells(windows: NDArray[np.float64], fs_hz: float, shaft_hz: float,
+                     geometry: BearingGeometry, analysis_fs_hz: float) -> _Cells:
+    """The :class:`_Cells` of up to :data:`RESONANCE_WINDOWS` of ``windows`` (at ``fs_hz``, of a
+    shaft at ``shaft_hz``), with STFT lengths as long in seconds as the analysis rate's."""
+    count = min(len(windows), RESONANCE_WINDOWS)
+    pick = np.unique(np.linspace(0, len(windows) - 1, count).round().astype(int))
+    x = windows[pick] - windows[pick].mean(axis=1, keepdims=True)
+    line_top = top_line_order(geometry) * shaft_hz
+    lengths = tuple(sorted({max(4, round(n * fs_hz / analysis_fs_hz)) for n in WINDOW_LENGTHS}))
+    orders = family_orders(geometry, len(x))
+    kg = kurtogram(x, fs_hz, lengths, trim_events(orders, np.full(len(x), shaft_hz), x.shape[1], fs_hz))
+    lo, hi = kg.band_hz[:, 0], kg.band_hz[:, 1]
+    usable = (lo >= line_top) & (kg.width_hz >= line_top) & (hi <= 0.95 * fs_hz / 2)
+    return _Cells(lo[usable], hi[usable], np.median(kg.sk, axis=0)[usable])
+
+
+def _standing_out(cells: _Cells, above: NDArray[np.bool_], inside: NDArray[np.bool_],
+                  healthy_sk: float) -> tuple[int | None, float]:
+    """The most impulsive of the ``above`` cells if it is :data:`RESONANCE_SK_FACTOR` times as
+    impulsive as every ``inside`` cell and as ``healthy_sk`` (a sound machine's), else None; and
+    the higher of those two."""
+    rival = max(float(cells.sk[inside].max()) if inside.any() else 0.0, healthy_sk)
+    if not above.any():
+        return None, rival
+    best = int(np.flatnonzero(above)[np.argmax(cells.sk[above])])
+    return (best if cells.sk[best] >= RESONANCE_SK_FACTOR * rival else None), rival
+
+
 def resonance_scale(windows: NDArray[np.float64], fs_hz: float, shaft_hz: float,
                     geometry: BearingGeometry, window_s: float, healthy_sk: float,
                     analysis_fs_hz: float = ANALYSIS_FS_HZ) -> tuple[float, str | None]:
@@ -108,30 +150,98 @@ def resonance_scale(windows: NDArray[np.float64], fs_hz: float, shaft_hz: float,
     top_hz = 0.95 * analysis_fs_hz / 2
     if fs_hz / 2 <= top_hz / RESONANCE_TOP_SHARE:
         return 1.0, None
-    count = min(len(windows), RESONANCE_WINDOWS)
-    pick = np.unique(np.linspace(0, len(windows) - 1, count).round().astype(int))
-    x = windows[pick] - windows[pick].mean(axis=1, keepdims=True)
-    line_top = top_line_order(geometry) * shaft_hz
-    lengths = tuple(sorted({max(4, round(n * fs_hz / analysis_fs_hz)) for n in WINDOW_LENGTHS}))
-    orders = family_orders(geometry, len(x))
-    kg = kurtogram(x, fs_hz, lengths, trim_events(orders, np.full(len(x), shaft_hz), x.shape[1], fs_hz))
-    sk = np.median(kg.sk, axis=0)
-    lo, hi = kg.band_hz[:, 0], kg.band_hz[:, 1]
-    usable = (lo >= line_top) & (kg.width_hz >= line_top) & (hi <= 0.95 * fs_hz / 2)
-    inside, above = usable & (hi <= top_hz), usable & (hi > top_hz)
-    if not above.any():
+    cells = _impulsive_cells(windows, fs_hz, shaft_hz, geometry, analysis_fs_hz)
+    best, rival = _standing_out(cells, cells.high_hz > top_hz, cells.high_hz <= top_hz, healthy_sk)
+    if best is None:
         return 1.0, None
-    best = int(np.flatnonzero(above)[np.argmax(sk[above])])
-    rival = max(float(sk[inside].max()) if inside.any() else 0.0, healthy_sk)
-    scale = RESONANCE_TOP_SHARE * top_hz / hi[best]
-    if sk[best] < RESONANCE_SK_FACTOR * rival or shaft_hz * scale < slowest_shaft_hz(geometry, window_s):
+    scale = RESONANCE_TOP_SHARE * top_hz / cells.high_hz[best]
+    if shaft_hz * scale < slowest_shaft_hz(geometry, window_s):
         return 1.0, None
     scale = _exact(scale, fs_hz, analysis_fs_hz)
-    return scale, (f"the most impulsive band, {lo[best]:.0f}-{hi[best]:.0f} Hz (spectral kurtosis "
-                   f"{sk[best]:.2f}; at most {rival:.2f} below {top_hz:.0f} Hz or on a sound machine), "
-                   f"lies above the {analysis_fs_hz:g} Hz analysis: analysed time-scaled by "
-                   f"{scale:.3g}, as at {shaft_hz * scale * 60:.0f} rpm, to bring it in (every line "
-                   "keeps its order; frequencies are given in real Hz)")
+    return scale, (f"the most impulsive band, {cells.low_hz[best]:.0f}-{cells.high_hz[best]:.0f} Hz "
+                   f"(spectral kurtosis {cells.sk[best]:.2f}; at most {rival:.2f} below {top_hz:.0f} Hz "
+                   f"or on a sound machine), lies above the {analysis_fs_hz:g} Hz analysis: analysed "
+                   f"time-scaled by {scale:.3g}, as at {shaft_hz * scale * 60:.0f} rpm, to bring it in "
+                   "(every line keeps its order; frequencies are given in real Hz)")
+
+
+class BandShift(NamedTuple):
+    """A band of a recording read moved down in frequency: its analytic signal times
+    ``exp(-2 pi i shift_hz t)``, which keeps its envelope (and so every envelope line) as it is."""
+
+    band_hz: tuple[float, float]     # where it lies in the recording, Hz
+    shift_hz: float                  # how far down it is moved, Hz
+
+    @property
+    def placed_hz(self) -> tuple[float, float]:
+        """Where the band lies once moved, Hz."""
+        return self.band_hz[0] - self.shift_hz, self.band_hz[1] - self.shift_hz
+
+    def apply(self, signal: NDArray[np.float64], fs_hz: float) -> NDArray[np.float64]:
+        """``signal`` (at ``fs_hz``) with what lies below the band's new place kept, the band
+        moved there (by the nearest whole FFT bin), and nothing above it."""
+        n = len(signal)
+        spectrum = sfft.rfft(signal)
+        freqs = sfft.rfftfreq(n, 1.0 / fs_hz)
+        edge = SHIFT_EDGE_SHARE * (self.band_hz[1] - self.band_hz[0])
+        placed_low = self.placed_hz[0]
+        out = spectrum * _raised_cosine(placed_low - freqs, edge)
+        band = (spectrum * _raised_cosine(freqs - self.band_hz[0], edge)
+                * _raised_cosine(self.band_hz[1] - freqs, edge))
+        bins = round(self.shift_hz * n / fs_hz)
+        out[:len(freqs) - bins] += band[bins:]
+        return sfft.irfft(out, n)
+
+    def real_band_hz(self, band_hz: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Band edges (Hz, as read from the moved recording) where they lie in the recording."""
+        return np.where(band_hz >= self.placed_hz[0] - 1e-9, band_hz + self.shift_hz, band_hz)
+
+
+SHIFT_EDGE_SHARE = 0.1
+"""Width of the raised-cosine edges of a moved band, as a share of the band's width."""
+
+
+def _raised_cosine(distance_hz: NDArray[np.float64], edge_hz: float) -> NDArray[np.float64]:
+    """0 for ``distance_hz <= 0``, 1 beyond ``edge_hz``, a half cosine between."""
+    return 0.5 - 0.5 * np.cos(np.pi * np.clip(distance_hz / edge_hz, 0.0, 1.0))
+
+
+def slow_shaft_band(windows: NDArray[np.float64], fs_hz: float, shaft_hz: float,
+                    geometry: BearingGeometry, scale: float, healthy_sk: float,
+                    analysis_fs_hz: float = ANALYSIS_FS_HZ) -> tuple[BandShift | None, str | None]:
+    """The band a slow shaft's impacts ring in, to be moved down where the analysis reads it.
+
+    Analysed time-scaled by ``scale > 1``, a recording (``windows`` at ``fs_hz``, of a shaft at
+    ``shaft_hz``) is read only below ``0.95 analysis_fs_hz / 2 / scale``, and a bearing
+    resonance above that is lost. If a kurtogram cell above that limit stands out as
+    :func:`resonance_scale` asks, the part of it that fits between the fault lines' band floor
+    and :data:`RESONANCE_TOP_SHARE` of the limit, about its most impulsive narrower cell, is
+    moved down to end there (:class:`BandShift`). Otherwise ``(None, None)``.
+    """
+    top_hz = 0.95 * analysis_fs_hz / 2 / scale
+    floor_hz = float(band_floor_hz(np.array([top_line_order(geometry) * shaft_hz]),
+                                   np.array([fault_orders(geometry).bpfo * shaft_hz]), top_hz / 0.95)[0])
+    room_hz = RESONANCE_TOP_SHARE * top_hz - floor_hz
+    if room_hz <= 0:
+        return None, None
+    cells = _impulsive_cells(windows, fs_hz, shaft_hz, geometry, analysis_fs_hz)
+    best, rival = _standing_out(cells, cells.high_hz > top_hz, cells.high_hz <= top_hz, healthy_sk)
+    if best is None:
+        return None, None
+    low, high = float(cells.low_hz[best]), float(cells.high_hz[best])
+    if high - low > room_hz:            # about the most impulsive cell within it that fits
+        within = (cells.low_hz >= low) & (cells.high_hz <= high) & (cells.high_hz - cells.low_hz <= room_hz)
+        centre = (0.5 * (low + high) if not within.any() else
+                  float((cells.low_hz[within] + cells.high_hz[within])[np.argmax(cells.sk[within])]) / 2)
+        low = min(max(low, centre - room_hz / 2), high - room_hz)
+        high = low + room_hz
+    shift = BandShift((low, high), high - RESONANCE_TOP_SHARE * top_hz)
+    to_low, to_high = shift.placed_hz
+    return shift, (f"the most impulsive band, {cells.low_hz[best]:.0f}-{cells.high_hz[best]:.0f} Hz "
+                   f"(spectral kurtosis {cells.sk[best]:.2f}; at most {rival:.2f} below {top_hz:.0f} Hz "
+                   f"or on a sound machine), lies above what is read: {low:.0f}-{high:.0f} Hz of it is "
+                   f"read moved down to {to_low:.0f}-{to_high:.0f} Hz (its envelope, and so every fault "
+                   "line, as it is), and the recording above that is left out")
 
 
 def check_recording_holds(geometry: BearingGeometry, shaft_hz: float, fs_hz: float,
@@ -152,15 +262,18 @@ def check_recording_holds(geometry: BearingGeometry, shaft_hz: float, fs_hz: flo
             f"in {duration_s:.3g} s: windows of {need_s:.3g} s are needed; record at least that long")
 
 
-def in_real_time(ev: EnvelopeEvidence, scale: float) -> EnvelopeEvidence:
-    """``ev``, read from a recording time-scaled by ``scale``, with its frequencies in real Hz."""
+def in_real_time(ev: EnvelopeEvidence, scale: float, band_shift: BandShift | None = None) -> EnvelopeEvidence:
+    """``ev``, read from a recording time-scaled by ``scale`` (with a band moved by
+    ``band_shift``), with its frequencies in real Hz where the recording holds them."""
     if scale == 1.0:
         return ev
+    band_hz = ev.band.band_hz / scale
     return dataclasses.replace(
         ev,
         shaft_hz=ev.shaft_hz / scale,
         fault_hz={k: v / scale for k, v in ev.fault_hz.items()},
         found_hz={k: v / scale for k, v in ev.found_hz.items()},
-        band=dataclasses.replace(ev.band, band_hz=ev.band.band_hz / scale),
+        band=dataclasses.replace(ev.band, band_hz=band_shift.real_band_hz(band_hz) if band_shift
+                                 else band_hz),
         freqs_hz=ev.freqs_hz / scale,
     )

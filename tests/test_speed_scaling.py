@@ -6,14 +6,16 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
+from scipy.signal import hilbert
 
+from ballpass.datasets.sampling import realistic_spec
 from ballpass.diagnose.band_selection import BALL_PASS_HARMONICS_BELOW_BAND
 from ballpass.diagnose.diagnosis import diagnose_signal
 from ballpass.diagnose.fault_bands import family_orders, highest_line_order
 from ballpass.diagnose.features import max_shaft_hz
 from ballpass.diagnose.model_store import load_default_model
 from ballpass.diagnose.preprocess import ANALYSIS_FS_HZ, MAX_RESAMPLE_DENOMINATOR, MIN_LINE_SPACING_BINS
-from ballpass.diagnose.speed_scaling import time_scale
+from ballpass.diagnose.speed_scaling import BandShift, time_scale
 from ballpass.errors import InputError
 from ballpass.simulate.catalogue import bearing_by_name
 from ballpass.simulate.kinematics import fault_frequencies, fault_orders
@@ -122,3 +124,61 @@ def test_a_sound_machine_recorded_fast_is_not_time_scaled():
     result = diagnose_signal(_ringing_at("healthy", 6500.0, 5), 25_600.0, GEOMETRY,
                              load_default_model(), rpm=1800.0)
     assert result.time_scale == 1.0 and result.verdict == "healthy"
+
+
+def _slow_record(fault: str, rpm: float, resonance_hz: float, seed: int) -> np.ndarray:
+    spec = RecordSpec(fault=fault, geometry=GEOMETRY, shaft_hz=rpm / 60.0, load_n=500.0,
+                      defect_length_m=1e-3,
+                      resonances=(Resonance(resonance_hz, 0.05),), snr_db=0.0, noise_colour=0.5,
+                      slip_jitter=0.01, model="impulse", seed=seed)
+    return synthesize([spec], 25_600.0, 30.0)[0]
+
+
+@pytest.mark.parametrize("fault", ["outer", "inner"])
+def test_a_slow_shafts_impacts_ringing_above_what_is_read_are_moved_down_and_read(fault):
+    """At 90 rpm the scaled analysis reads below about 800 Hz only, where the noise (pink-ish)
+    hides the lines (*uncertain* before): the 2.5 kHz ring is moved down (its envelope as it
+    is) and the fault is called; the band is reported where it
+    rings (its half-power band, 5 % either side)."""
+    result = diagnose_signal(_slow_record(fault, 90.0, 2500.0, 4), 25_600.0, GEOMETRY,
+                             load_default_model(), rpm=90.0)
+    limit_hz = ANALYSIS_FS_HZ / 2 / result.time_scale
+    assert result.time_scale > 1 and limit_hz < 2500.0 / 2
+    assert result.verdict == fault
+    assert any("read moved down to" in note for note in result.notes)
+    low, high = result.envelope.band.band_hz[0]
+    assert limit_hz < low and low < 2500.0 * 1.05 and high > 2500.0 * 0.95    # over the ring
+
+
+@pytest.mark.parametrize("seed", [1, 3])
+def test_a_slow_sound_machine_has_no_band_moved(seed):
+    """A sound machine (every effect drawn as in training) at 90 rpm: nothing stands out above
+    what is read, so nothing is moved, and it is called healthy."""
+    spec = realistic_spec({"fault": "healthy", "geometry": GEOMETRY, "shaft_hz": 1.5,
+                           "defect_length_m": 0.0}, seed)
+    result = diagnose_signal(synthesize([spec], 25_600.0, 30.0)[0], 25_600.0, GEOMETRY,
+                             load_default_model(), rpm=90.0)
+    assert result.time_scale > 1
+    assert not any("moved down" in note for note in result.notes)
+    assert result.verdict == "healthy"
+
+
+def test_a_moved_band_keeps_its_envelope_and_what_lies_below_it():
+    fs_hz, n = 10_000.0, 20_000
+    t = np.arange(n) / fs_hz
+    envelope = 1.0 + 0.8 * np.cos(2 * np.pi * 7.0 * t)
+    x = envelope * np.cos(2 * np.pi * 2_000.0 * t) + 0.5 * np.cos(2 * np.pi * 100.0 * t) \
+        + np.cos(2 * np.pi * 4_000.0 * t)
+    shift = BandShift((1_500.0, 2_500.0), 1_200.0)
+    assert shift.placed_hz == (300.0, 1_300.0)
+    y = shift.apply(x, fs_hz)
+    spectrum = np.abs(np.fft.rfft(y)) / (n / 2)
+    freqs = np.fft.rfftfreq(n, 1 / fs_hz)
+    at = {f: spectrum[np.argmin(np.abs(freqs - f))] for f in (100.0, 800.0, 2_000.0, 4_000.0)}
+    assert at[100.0] == pytest.approx(0.5, rel=1e-3)         # below the new place: kept
+    assert at[800.0] == pytest.approx(1.0, rel=1e-3)         # the carrier, 1.2 kHz lower
+    assert at[2_000.0] < 1e-6 and at[4_000.0] < 1e-6        # nothing left above
+    band = np.abs(hilbert(np.fft.irfft(np.where(freqs > 200, np.fft.rfft(y), 0), n)))
+    inner = slice(n // 10, -n // 10)
+    assert np.max(np.abs(band[inner] - envelope[inner])) < 1e-3
+    assert np.allclose(shift.real_band_hz(np.array([100.0, 400.0])), [100.0, 1_600.0])
