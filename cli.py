@@ -281,6 +281,12 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
 
     if args.ppr != 1 and args.tacho is None:
         raise InputError("--ppr counts tacho pulses per revolution; give it with --tacho COLUMN")
+    if args.baseline is None and (args.baseline_column is not None or args.baseline_fs is not None):
+        raise InputError("--baseline-column and --baseline-fs describe the baseline; give it with "
+                         "--baseline FILE")
+    if str(args.baseline_column).strip().lower() == ALL_COLUMNS:
+        raise InputError("--baseline-column names one column of the baseline (every recording's column "
+                         "is compared with it); give its name or index")
     every_column = str(args.column).strip().lower() == ALL_COLUMNS
     args.files = _expand_patterns(args.files)
     if args.plot and not args.plot.is_dir() and (len(args.files) > 1 or every_column):
@@ -310,7 +316,8 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
     tasks = [t for t in planned if isinstance(t, DiagnosisTask)]
     plots = iter(_plot_paths(args.plot, tasks, every_column, args.force) if args.plot else ())
     options = {"fs_hz": args.fs, "baseline_path": args.baseline, "baseline_fs_hz": args.baseline_fs,
-               "tacho": args.tacho, "pulses_per_rev": args.ppr, "speed_column": args.speed_column}
+               "baseline_column": args.baseline_column, "tacho": args.tacho, "pulses_per_rev": args.ppr,
+               "speed_column": args.speed_column}
     workers = min(args.jobs, max(1, len(tasks))) if args.jobs > 0 else args.jobs   # none idle
     results = iter(Parallel(n_jobs=workers, return_as="generator")(
         delayed(_diagnose_task)(args.model, task, options) for task in tasks))
@@ -468,6 +475,9 @@ def _add_diagnose(sub) -> None:
     p.add_argument("--baseline-fs", type=positive_float, default=None, metavar="HZ",
                    help="the baseline's sampling rate, if it differs from --fs and the file "
                         "does not say")
+    p.add_argument("--baseline-column", default=None, metavar="COLUMN",
+                   help="the baseline's column (name or 0-based index), if not the one --column "
+                        "reads")
     output = p.add_mutually_exclusive_group()
     output.add_argument("--json", action="store_true", help="one JSON object per file")
     output.add_argument("--brief", action="store_true",

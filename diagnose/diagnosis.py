@@ -424,13 +424,14 @@ def resample_to(signal: np.ndarray, fs_hz: float, target_hz: float) -> np.ndarra
 def diagnose_file(path: Path, model: BearingDiagnosisModel, *, geometry: BearingGeometry,
                   rpm: float | str | None, fs_hz: float | None = None,
                   column: str | int | None = None, resample_hz: float | None = None,
-                  baseline_path: Path | None = None,
-                  baseline_fs_hz: float | None = None, tacho: str | int | None = None,
+                  baseline_path: Path | None = None, baseline_fs_hz: float | None = None,
+                  baseline_column: str | int | None = None, tacho: str | int | None = None,
                   pulses_per_rev: int = 1, speed_column: str | int | None = None,
                   rate_option: str = "--fs HZ") -> Diagnosis:
     """Read ``path`` and :func:`diagnose_signal` it (optionally against a baseline file, whose
-    rate is ``baseline_fs_hz``, else the file's own, else ``fs_hz``). ``rate_option``: how
-    the user gives a rate the file does not hold (for the message refusing it).
+    rate is ``baseline_fs_hz``, else the file's own, else ``fs_hz``, and whose signal is its
+    ``baseline_column``, else ``column``). ``rate_option``: how the user gives a rate the file
+    does not hold (for the message refusing it).
 
     With ``tacho`` (the column of a pulse train, ``pulses_per_rev`` pulses per revolution) or
     ``speed_column`` (an analog speed channel, rpm) the speed comes from that channel, ``rpm``
@@ -456,14 +457,16 @@ def diagnose_file(path: Path, model: BearingDiagnosisModel, *, geometry: Bearing
         signal, fs = resample_to(signal, fs, resample_hz), float(resample_hz)
     baseline = baseline_fs = None
     if baseline_path is not None:
+        base_column = column if baseline_column is None else baseline_column
         try:
-            base = _read_rated(baseline_path, baseline_fs_hz, column, "--baseline-fs HZ",
+            base = _read_rated(baseline_path, baseline_fs_hz, base_column, "--baseline-fs HZ",
                                fallback_fs_hz=fs_hz)
-        except ColumnNotFound:      # --column names the recording's: the baseline must share it
+        except ColumnNotFound:
             listed = read_recording(baseline_path, fs_hz=baseline_fs_hz or fs_hz).channels
-            raise InputError(f"{path}: its baseline {baseline_path} has no column {column!r} (it holds "
-                             f"{listing(list(listed)) or 'one signal'}); --column reads the same column of "
-                             "both: give a baseline recorded on the same channels") from None
+            told = ("" if baseline_column is not None else
+                    "; --column reads the same column of both: give the baseline's with --baseline-column")
+            raise InputError(f"{path}: its baseline {baseline_path} has no column {base_column!r} (it "
+                             f"holds {listing(list(listed)) or 'one signal'}){told}") from None
         baseline, baseline_fs = base.signal, base.fs_hz
         if channel.column is not None:
             baseline = _order_tracked(base, baseline_path, base.fs_hz, channel, shaft_hz=rpm / 60.0)[0].signal

@@ -394,8 +394,8 @@ def test_a_baseline_file_that_states_its_rate_is_read_at_it_not_at_the_recording
     assert abs(change["outer"]) < 1.0, change
 
 
-def test_a_baseline_without_the_column_read_says_it_must_share_the_recordings_columns(small_model_file,
-                                                                                        tmp_path, capsys):
+def test_a_baseline_without_the_column_read_names_its_columns_and_baseline_column(small_model_file,
+                                                                                  tmp_path, capsys):
     x = _signal("outer", 5)
     pd.DataFrame({"a": x, "b": x[::-1]}).to_csv(tmp_path / "two.csv", index=False)
     pd.DataFrame({"accel": _signal("healthy", 6)}).to_csv(tmp_path / "one.csv", index=False)
@@ -404,4 +404,42 @@ def test_a_baseline_without_the_column_read_says_it_must_share_the_recordings_co
     assert main([*argv, "--column", "b"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "its baseline" in err[0] and "has no column 'b' (it holds accel)" in err[0]
-    assert "give a baseline recorded on the same channels" in err[0]
+    assert "give the baseline's with --baseline-column" in err[0]
+    assert main([*argv, "--column", "b", "--baseline-column", "nope"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "has no column 'nope' (it holds accel)" in err and "--baseline-column" not in err
+
+
+def test_baseline_column_reads_another_column_of_the_baseline(small_model_file, tmp_path, capsys):
+    """--baseline-column picks the baseline's channel, by name or index, for one column or all."""
+    x = _signal("outer", 5)
+    pd.DataFrame({"a": x, "b": _signal("healthy", 7)}).to_csv(tmp_path / "two.csv", index=False)
+    pd.DataFrame({"accel": _signal("healthy", 6)}).to_csv(tmp_path / "one.csv", index=False)
+    argv = ["diagnose", str(tmp_path / "two.csv"), "--fs", str(FS), "--bearing", "6205", "--rpm", "1797",
+            "--model", str(small_model_file), "--baseline", str(tmp_path / "one.csv"), "--json"]
+    changes = []
+    for column in ("accel", "0"):
+        assert main([*argv, "--column", "a", "--baseline-column", column]) == 0
+        changes.append(json.loads(capsys.readouterr().out)["baseline"]["change_db"]["outer"])
+    assert changes[0] == changes[1] > 10.0            # the outer lines grew over the sound baseline
+    assert main([*argv, "--column", "all", "--baseline-column", "accel"]) == 0
+    by_column = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    assert [r["source"].split()[-1] for r in by_column] == ["[a]", "[b]"]
+    assert by_column[0]["baseline"]["change_db"]["outer"] == changes[0]
+    assert abs(by_column[1]["baseline"]["change_db"]["outer"]) < 6.0
+
+
+@pytest.mark.parametrize(("extra", "message"), [
+    (["--baseline-column", "accel"], "describe the baseline; give it with --baseline FILE"),
+    (["--baseline-fs", "12000"], "describe the baseline; give it with --baseline FILE"),
+    (["--baseline", "BASE", "--baseline-column", "all"], "--baseline-column names one column"),
+])
+def test_baseline_options_without_a_baseline_or_for_every_column_are_refused(extra, message, small_model_file,
+                                                                             tmp_path, capsys):
+    np.save(tmp_path / "x.npy", _signal("outer", 5))
+    np.save(tmp_path / "base.npy", _signal("healthy", 6))
+    extra = [str(tmp_path / "base.npy") if e == "BASE" else e for e in extra]
+    assert main(["diagnose", str(tmp_path / "x.npy"), "--fs", str(FS), "--bearing", "6205", "--rpm", "1797",
+                 "--model", str(small_model_file), *extra]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0]
