@@ -365,9 +365,16 @@ def _read_mat(path: Path, column: str | int | None, max_samples: int) -> FileSig
                         (time_fs_hz, _TIME_CHANNEL if time_fs_hz else None))
     speed = _mat_scalar(path, entries, load, lambda name: name.lower().endswith("rpm"))
     label = name if np.squeeze(array).ndim == 1 else f"{name}:{index}"
-    channels = tuple(f"{var}:{i}" if min(shape) > 1 else var
-                     for var, shape in candidates.items() for i in range(min(shape)))
+    channels = tuple(f"{var}:{i}" if count > 1 else var for var, shape in candidates.items()
+                     for count in [_channel_count(shape)] for i in range(count))
     return FileSignal(signal, label, fs_hz, tuple(notes), channels, speed, fs_origin)
+
+
+def _channel_count(shape: tuple[int, ...]) -> int:
+    """Channels of an array of ``shape`` as :func:`_pick_channel` reads it: 1 for a vector, in
+    any orientation; else the shorter of its two non-singleton axes."""
+    axes = [n for n in shape if n != 1]
+    return min(axes) if len(axes) > 1 else 1
 
 
 def _loadmat_variable(path: Path, name: str) -> np.ndarray:

@@ -508,6 +508,7 @@ def test_mat_struct_fields_are_variables_and_carry_the_rate(tmp_path):
     rec = read_recording(tmp_path / "pu.mat", fs_hz=64000)
     np.testing.assert_array_equal(rec.signal, vib)
     assert rec.column == "K001_1.Y(vibration_1).Data" and any("named as vibration" in n for n in rec.notes)
+    assert rec.channels == ("K001_1.Y(force).Data", "K001_1.Y(vibration_1).Data")   # a vector is one
     other = read_recording(tmp_path / "pu.mat", column="K001_1.Y(force).Data")
     np.testing.assert_array_equal(other.signal, force)
     for part in ("force", "Y(force).Data"):      # a channel's name, or its path without the record's
