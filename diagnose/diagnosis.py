@@ -36,7 +36,7 @@ from ..errors import ColumnNotFound, InputError
 from ..simulate.geometry import BearingGeometry
 from .band_tones import dominant_tones, without_tones
 from .clean_stretch import Spoiled, left_out, overlaps, spoiled_stretches
-from .electrical_lines import line_frequency_tones
+from .electrical_lines import line_frequency_of, line_frequency_tones
 from .features import envelope_evidence, extract_features
 from .looseness import looseness_warning
 from .model import IMPULSIVENESS_COLUMN, MIN_CONFIDENCE, BearingDiagnosisModel
@@ -116,12 +116,11 @@ def window_starts(n_samples: int, length: int) -> np.ndarray:
 
 
 def _evidence(signal: np.ndarray, fs_hz: float, shaft_hz: float,
-              geometry: BearingGeometry, scale: float = 1.0, band_shift: BandShift | None = None):
+              geometry: BearingGeometry, scale: float = 1.0):
     """The envelope evidence of ``signal`` read at ``fs_hz`` and ``shaft_hz`` (Hz, time-scaled
-    by ``scale``, with a band moved by ``band_shift``), its frequencies in real Hz, and the lines
-    per fault family."""
+    by ``scale``), its frequencies in real Hz, and the lines per fault family."""
     limit = round(EVIDENCE_MAX_S * fs_hz)
-    ev = in_real_time(envelope_evidence(signal[:limit], fs_hz, shaft_hz, geometry), scale, band_shift)
+    ev = in_real_time(envelope_evidence(signal[:limit], fs_hz, shaft_hz, geometry), scale)
     lines = [
         LineEvidence(fault, ev.fault_hz[family], tuple(float(h) for h in ev.harmonics_db[family]),
                      ev.clean_prominence_db[family], tuple(bool(c) for c in ev.clean_mask[family]),
@@ -153,14 +152,15 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         signal, speed, tracking_note = follow_speed_changes(signal, fs_hz, speed)
     drift = None if tracking_note else speed_drift_warning(signal, fs_hz, speed.shaft_hz)
     warnings += [drift] if drift else []
-    scale, scale_note, windows, signal, band_shift = _analysis_scale(signal, fs_hz, speed, geometry,
-                                                                     window_s, model.healthy_peak_sk_)
-    if spoiled.stretches and tracking_note:        # found again where the tracking moved them
-        spoiled = spoiled._replace(stretches=spoiled_stretches(signal, fs_hz, speed.shaft_hz).stretches)
-    windows, starts = _clear_windows(windows, len(signal), spoiled)
-    fs_read, shaft_read = fs_hz * scale, speed.shaft_hz * scale      # as analysed
+    highest_hz = min(fs_hz, baseline_fs_hz or fs_hz) / 2 if baseline is not None else None
     try:
+        scale, scale_note, windows, signal, band_shift = _analysis_scale(
+            signal, fs_hz, speed, geometry, window_s, model.healthy_peak_sk_, highest_hz)
         check_recording_holds(geometry, speed.shaft_hz, fs_hz, len(signal) / fs_hz, window_s, scale)
+        if spoiled.stretches and tracking_note:        # found again where the tracking moved them
+            spoiled = spoiled._replace(stretches=spoiled_stretches(signal, fs_hz, speed.shaft_hz).stretches)
+        windows, starts = _clear_windows(windows, len(signal), spoiled)
+        fs_read, shaft_read = fs_hz * scale, speed.shaft_hz * scale      # as analysed
         features = extract_features(windows, fs_read, shaft_read, geometry)
     except InputError:
         if speed.doubt:     # a misread speed, not the recording, is what cannot be analysed
@@ -171,7 +171,7 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     shift = call_change(call.window_calls, starts_s, len(signal) / fs_hz)   # the calls change part-way
     from_s = shift.at_s if shift and shift.after == call.fault_type else 0.0     # where it is called
     part = signal[round(from_s * fs_hz):]
-    ev, lines = _evidence(part, fs_read, shaft_read, geometry, scale, band_shift)
+    ev, lines = _evidence(part, fs_read, shaft_read, geometry, scale)
     knocking = looseness_warning(ev)
     warnings += [knocking] if knocking else []
     head = part[:round(EVIDENCE_MAX_S * fs_hz)]         # its first EVIDENCE_MAX_S seconds
@@ -179,8 +179,7 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
                                     len(signal) / fs_hz, call.fault_type if from_s else None)
     verdict, reasons = _checked_verdict(call.verdict, ev, lines, head, fs_hz, features,
                                         model.healthy_peak_sk_,
-                                        lambda x: _evidence(x, fs_read, shaft_read, geometry, scale,
-                                                            band_shift))
+                                        lambda x: _evidence(x, fs_read, shaft_read, geometry, scale))
     on_shaft_comb = shaft_comb_warning(verdict, ev)
     warnings += [on_shaft_comb] if on_shaft_comb else []
     reasons = [*call.reasons, *reasons]
@@ -219,15 +218,14 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
                 baseline = band_shift.apply(baseline, base_fs)
             common_s = min(len(part) / fs_hz, len(baseline) / base_fs)     # lines grow with length:
             _, base_lines = _evidence(baseline[:round(common_s * base_fs)], base_fs * scale,   # compare
-                                      shaft_read, geometry, scale, band_shift)          # like with like
+                                      shaft_read, geometry, scale)                      # like with like
             base_windows = _clear_windows(windows_of(baseline, base_fs * scale, window_s), len(baseline),
                                           base_spoiled)[0]
             base_features = extract_features(base_windows, base_fs * scale, shaft_read, geometry)
         except InputError as exc:
             raise InputError(f"its baseline: {exc}") from None
         now_lines = (lines if round(common_s * fs_hz) >= len(part) else
-                     _evidence(part[:round(common_s * fs_hz)], fs_read, shaft_read, geometry, scale,
-                               band_shift)[1])
+                     _evidence(part[:round(common_s * fs_hz)], fs_read, shaft_read, geometry, scale)[1])
         change = novelty(features, base_features, model.feature_columns)
         verdict, baseline_info = weigh_baseline(verdict, now_lines, base_lines, change)
         if "note" in baseline_info:
@@ -250,6 +248,7 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
                *_bandwidth_note(fs_hz, scale, call.fault_type),
                *_length_note(len(signal) / fs_hz, call.fault_type)],
         baseline=baseline_info, envelope=ev, evidence_read_from=read_from, size_skill=skill, time_scale=scale,
+        band_moved_hz=None if band_shift is None else (*band_shift.band_hz, *band_shift.placed_hz),
         speed_range_rpm=None if speed.range_hz is None else (speed.range_hz[0] * 60.0,
                                                              speed.range_hz[1] * 60.0),
     )
@@ -348,12 +347,14 @@ def _size_estimate(model: BearingDiagnosisModel, features, fault_type: str):
 
 
 def _analysis_scale(signal: np.ndarray, fs_hz: float, speed: Speed, geometry: BearingGeometry,
-                    window_s: float, healthy_sk: float):
+                    window_s: float, healthy_sk: float, highest_hz: float | None):
     """How the recording is analysed (:mod:`~ballpass.diagnose.speed_scaling`): time-scaled for a
     shaft too fast or slow for the model; else, for one that is not too slow, the scale bringing
-    impacts ringing above the analysis range into it; for a slow one, with its impacts' band
-    moved down where the scaled analysis reads it. Returns the scale, the notes saying why, the
-    recording's windows at that scale, the recording as analysed and the band moved (or None)."""
+    impacts ringing above the analysis range into it; for a slow one, with an impulsive band
+    above what it reads moved down into it when that shows the fault lines more clearly
+    (:func:`_moved_if_clearer`; ``highest_hz``: the highest frequency, Hz, every recording
+    compared holds). Returns the scale, the notes saying why, the recording's windows at that
+    scale, the recording as analysed and the band moved (or None)."""
     scale = time_scale(geometry, speed.shaft_hz, fs_hz, window_s)
     notes = _scaling_note(scale, speed, window_s)
     windows = windows_of(signal, fs_hz * scale, window_s)
@@ -364,11 +365,46 @@ def _analysis_scale(signal: np.ndarray, fs_hz: float, speed: Speed, geometry: Be
             scaled = windows_of(signal, fs_hz * scale * high, window_s)
             return scale * high, [*notes, note], scaled, signal, None
         return scale, notes, windows, signal, None
-    band_shift, note = slow_shaft_band(windows, fs_hz, speed.shaft_hz, geometry, scale, healthy_sk)
-    if band_shift is None:
+    check_recording_holds(geometry, speed.shaft_hz, fs_hz, len(signal) / fs_hz, window_s, scale)
+    band_shift, why = slow_shaft_band(windows, fs_hz, speed.shaft_hz, geometry, scale, healthy_sk, highest_hz)
+    moved, note = _moved_if_clearer(signal, fs_hz, speed.shaft_hz, geometry, scale, band_shift, why)
+    if moved is None:
         return scale, notes, windows, signal, None
-    moved = band_shift.apply(signal, fs_hz)
     return scale, [*notes, note], windows_of(moved, fs_hz * scale, window_s), moved, band_shift
+
+
+MOVED_CLEARER_DB = 3.0
+"""How much higher (dB) the clearest fault family's lines must stand in a slow shaft's moved
+band than where its recording is read for the band to be moved."""
+
+
+def _moved_if_clearer(signal: np.ndarray, fs_hz: float, shaft_hz: float, geometry: BearingGeometry,
+                      scale: float, band_shift: BandShift | None, why: str) -> tuple[np.ndarray | None, str]:
+    """``signal`` with ``band_shift`` applied, and a note, if its clearest fault family's lines
+    stand :data:`MOVED_CLEARER_DB` higher so than where it is read (time-scaled by ``scale``)
+    and not on the line frequency (or twice it): an impulsive band of random spikes shows no
+    lines, and pulses locked to the mains ring a band as readily as impacts do.
+    ``(None, "")`` otherwise."""
+    if band_shift is None:
+        return None, ""
+    moved = band_shift.apply(signal, fs_hz)
+    ev, lines = _evidence(moved, fs_hz * scale, shaft_hz * scale, geometry, scale)
+    fault, clearer = _clearest_lines(lines)
+    before = _clearest_lines(_evidence(signal, fs_hz * scale, shaft_hz * scale, geometry, scale)[1])[1]
+    if (not math.isfinite(clearer) or clearer < before + MOVED_CLEARER_DB
+            or line_frequency_of(ev.found_hz[FAMILY_OF_FAULT[fault]]) is not None):
+        return None, ""
+    return moved, (f"{why}, shows the fault lines more clearly ({fault} {clearer:+.1f} dB, against "
+                   f"{before:+.1f} dB where the recording is read): {band_shift.describe()} (its envelope, "
+                   f"and so every fault line, as it is), in place of what the recording holds from "
+                   f"{band_shift.placed_hz[0]:.0f} Hz up")
+
+
+def _clearest_lines(lines: list[LineEvidence]) -> tuple[str, float]:
+    """The fault family whose clean lines stand highest, and how high (dB; -inf for none)."""
+    levels = [(line.family, line.prominence_db) for line in lines
+              if line.prominence_db is not None and math.isfinite(line.prominence_db)]
+    return max(levels, key=lambda item: item[1], default=("none", -math.inf))
 
 
 def _evidence_span_note(from_s: float, span_s: float, duration_s: float, called: str | None) -> list[str]:

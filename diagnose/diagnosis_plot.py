@@ -58,11 +58,19 @@ def plot_diagnosis(result: Diagnosis, path: Path) -> None:
     top.legend(fontsize=8, loc="upper right", title="harmonics read (level)", title_fontsize=8)
     top.set_title(f"{Path(result.source).name}: {result.headline(with_range=False)}\n"
                   f"shaft {ev.shaft_hz:.2f} Hz, demodulated {ev.band.band_hz[0, 0]:.0f}-"
-                  f"{ev.band.band_hz[0, 1]:.0f} Hz", fontsize=9)
+                  f"{ev.band.band_hz[0, 1]:.0f} Hz{_moved_text(result)}", fontsize=9)
     _draw_zoom(bottom, ev, focus)
     fig.suptitle("Squared envelope spectrum: fault-family search bands shaded, harmonics marked",
                  fontsize=10)
     save_figure(fig, path, dpi=100)
+
+
+def _moved_text(result: Diagnosis) -> str:
+    """How a slow shaft's band was moved (:attr:`Diagnosis.band_moved_hz`), for the title."""
+    if result.band_moved_hz is None:
+        return ""
+    low, high, to_low, to_high = result.band_moved_hz
+    return f" ({to_low:.0f}-{to_high:.0f} Hz of it moved down from {low:.0f}-{high:.0f} Hz)"
 
 
 def _focus(result: Diagnosis) -> LineEvidence:

@@ -59,6 +59,13 @@ class LineTones:
         return sum(1 for h in self.harmonics if h % multiple)
 
 
+def line_frequency_of(frequency_hz: float) -> float | None:
+    """The line frequency (50 or 60 Hz) that ``frequency_hz`` (Hz) is, or twice, within
+    :data:`LINE_FREQUENCY_RANGE`; None when it is neither."""
+    return next((line for line in LINE_FREQUENCIES_HZ for multiple in (1, 2)
+                 if abs(frequency_hz / (multiple * line) - 1.0) <= LINE_FREQUENCY_RANGE), None)
+
+
 def line_frequency_tones(signal: NDArray[np.float64], fs_hz: float,
                          band_hz: tuple[float, float]) -> LineTones | None:
     """The tones of ``signal`` (at ``fs_hz``, Hz) within ``band_hz`` (Hz) that sit on the

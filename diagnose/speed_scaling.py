@@ -14,9 +14,10 @@ frequency back in real Hz.
 What the recording holds still limits what can be read: a fast shaft's lines must be under
 the recording's own rate (the rate rule at the real speed), and a slow shaft needs a record as
 long as one scaled window. A slow shaft's recording, sped up by ``s > 1``, is read only below
-``4.5 kHz / s`` (576 Hz at 60 rpm on a 6205), where the impacts seldom ring: when a band above
-that stands out as impulsive, it is moved down in frequency to where it is read, its envelope
-untouched (:func:`slow_shaft_band`, :class:`BandShift`).
+``4.5 kHz / s`` (576 Hz at 60 rpm on a 6205), where the impacts seldom ring: a band above that
+which stands out as impulsive (:func:`slow_shaft_band`) is moved down in frequency to where it
+is read, its envelope untouched (:class:`BandShift`), when it shows the fault lines more clearly
+there than the recording does where it is read.
 
 The same scaling serves a recording whose impacts ring only above what the analysis rate
 holds (a 25.6 kHz recording with its bearing resonance at 6 kHz): when its most impulsive band
@@ -179,22 +180,23 @@ class BandShift(NamedTuple):
 
     def apply(self, signal: NDArray[np.float64], fs_hz: float) -> NDArray[np.float64]:
         """``signal`` (at ``fs_hz``) with what lies below the band's new place kept, the band
-        moved there (by the nearest whole FFT bin), and nothing above it."""
+        moved there (by the nearest whole FFT bin; what of it the rate holds), and nothing above."""
         n = len(signal)
         spectrum = sfft.rfft(signal)
         freqs = sfft.rfftfreq(n, 1.0 / fs_hz)
         edge = SHIFT_EDGE_SHARE * (self.band_hz[1] - self.band_hz[0])
-        placed_low = self.placed_hz[0]
-        out = spectrum * _raised_cosine(placed_low - freqs, edge)
-        band = (spectrum * _raised_cosine(freqs - self.band_hz[0], edge)
-                * _raised_cosine(self.band_hz[1] - freqs, edge))
+        out = spectrum * _raised_cosine(self.placed_hz[0] - freqs, edge)
         bins = round(self.shift_hz * n / fs_hz)
-        out[:len(freqs) - bins] += band[bins:]
+        if bins < len(freqs):
+            band = (spectrum[bins:] * _raised_cosine(freqs[bins:] - self.band_hz[0], edge)
+                    * _raised_cosine(self.band_hz[1] - freqs[bins:], edge))
+            out[:len(freqs) - bins] += band
         return sfft.irfft(out, n)
 
-    def real_band_hz(self, band_hz: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Band edges (Hz, as read from the moved recording) where they lie in the recording."""
-        return np.where(band_hz >= self.placed_hz[0] - 1e-9, band_hz + self.shift_hz, band_hz)
+    def describe(self) -> str:
+        """Where the band was moved from and to, for a report."""
+        (low, high), (to_low, to_high) = self.band_hz, self.placed_hz
+        return f"{low:.0f}-{high:.0f} Hz moved down to {to_low:.0f}-{to_high:.0f} Hz"
 
 
 SHIFT_EDGE_SHARE = 0.1
@@ -208,26 +210,31 @@ def _raised_cosine(distance_hz: NDArray[np.float64], edge_hz: float) -> NDArray[
 
 def slow_shaft_band(windows: NDArray[np.float64], fs_hz: float, shaft_hz: float,
                     geometry: BearingGeometry, scale: float, healthy_sk: float,
-                    analysis_fs_hz: float = ANALYSIS_FS_HZ) -> tuple[BandShift | None, str | None]:
-    """The band a slow shaft's impacts ring in, to be moved down where the analysis reads it.
+                    highest_hz: float | None = None,
+                    analysis_fs_hz: float = ANALYSIS_FS_HZ) -> tuple[BandShift | None, str]:
+    """The band a slow shaft's impacts may ring in, to be moved down where the analysis reads it.
 
     Analysed time-scaled by ``scale > 1``, a recording (``windows`` at ``fs_hz``, of a shaft at
-    ``shaft_hz``) is read only below ``0.95 analysis_fs_hz / 2 / scale``, and a bearing
-    resonance above that is lost. If a kurtogram cell above that limit stands out as
-    :func:`resonance_scale` asks, the part of it that fits between the fault lines' band floor
-    and :data:`RESONANCE_TOP_SHARE` of the limit, about its most impulsive narrower cell, is
-    moved down to end there (:class:`BandShift`). Otherwise ``(None, None)``.
+    ``shaft_hz``) is read only below ``analysis_fs_hz / 2 / scale``, and a bearing resonance
+    above that is lost. If a kurtogram cell above that limit (and under ``highest_hz``, Hz: what
+    every recording compared holds) stands out as :func:`resonance_scale` asks, the part of it
+    that fits between the fault lines' band floor and :data:`RESONANCE_TOP_SHARE` of the limit,
+    about its most impulsive narrower cell, is the candidate :class:`BandShift`, with a note
+    saying how it stood out. Otherwise ``(None, "")``. Whether it is moved is for the fault lines
+    it shows to decide (:mod:`~ballpass.diagnose.diagnosis`).
     """
-    top_hz = 0.95 * analysis_fs_hz / 2 / scale
+    limit_hz = analysis_fs_hz / 2 / scale
+    top_hz = 0.95 * limit_hz
     floor_hz = float(band_floor_hz(np.array([top_line_order(geometry) * shaft_hz]),
-                                   np.array([fault_orders(geometry).bpfo * shaft_hz]), top_hz / 0.95)[0])
+                                   np.array([fault_orders(geometry).bpfo * shaft_hz]), limit_hz)[0])
     room_hz = RESONANCE_TOP_SHARE * top_hz - floor_hz
     if room_hz <= 0:
-        return None, None
+        return None, ""
     cells = _impulsive_cells(windows, fs_hz, shaft_hz, geometry, analysis_fs_hz)
-    best, rival = _standing_out(cells, cells.high_hz > top_hz, cells.high_hz <= top_hz, healthy_sk)
+    held = cells.high_hz <= 0.95 * (highest_hz or fs_hz / 2)
+    best, rival = _standing_out(cells, (cells.high_hz > top_hz) & held, cells.high_hz <= top_hz, healthy_sk)
     if best is None:
-        return None, None
+        return None, ""
     low, high = float(cells.low_hz[best]), float(cells.high_hz[best])
     if high - low > room_hz:            # about the most impulsive cell within it that fits
         within = (cells.low_hz >= low) & (cells.high_hz <= high) & (cells.high_hz - cells.low_hz <= room_hz)
@@ -235,13 +242,10 @@ def slow_shaft_band(windows: NDArray[np.float64], fs_hz: float, shaft_hz: float,
                   float((cells.low_hz[within] + cells.high_hz[within])[np.argmax(cells.sk[within])]) / 2)
         low = min(max(low, centre - room_hz / 2), high - room_hz)
         high = low + room_hz
-    shift = BandShift((low, high), high - RESONANCE_TOP_SHARE * top_hz)
-    to_low, to_high = shift.placed_hz
-    return shift, (f"the most impulsive band, {cells.low_hz[best]:.0f}-{cells.high_hz[best]:.0f} Hz "
-                   f"(spectral kurtosis {cells.sk[best]:.2f}; at most {rival:.2f} below {top_hz:.0f} Hz "
-                   f"or on a sound machine), lies above what is read: {low:.0f}-{high:.0f} Hz of it is "
-                   f"read moved down to {to_low:.0f}-{to_high:.0f} Hz (its envelope, and so every fault "
-                   "line, as it is), and the recording above that is left out")
+    return (BandShift((low, high), high - RESONANCE_TOP_SHARE * top_hz),
+            f"the most impulsive band above the {limit_hz:.0f} Hz read, {cells.low_hz[best]:.0f}-"
+            f"{cells.high_hz[best]:.0f} Hz (spectral kurtosis {cells.sk[best]:.2f}; at most {rival:.2f} "
+            "below or on a sound machine)")
 
 
 def check_recording_holds(geometry: BearingGeometry, shaft_hz: float, fs_hz: float,
@@ -262,18 +266,15 @@ def check_recording_holds(geometry: BearingGeometry, shaft_hz: float, fs_hz: flo
             f"in {duration_s:.3g} s: windows of {need_s:.3g} s are needed; record at least that long")
 
 
-def in_real_time(ev: EnvelopeEvidence, scale: float, band_shift: BandShift | None = None) -> EnvelopeEvidence:
-    """``ev``, read from a recording time-scaled by ``scale`` (with a band moved by
-    ``band_shift``), with its frequencies in real Hz where the recording holds them."""
+def in_real_time(ev: EnvelopeEvidence, scale: float) -> EnvelopeEvidence:
+    """``ev``, read from a recording time-scaled by ``scale``, with its frequencies in real Hz."""
     if scale == 1.0:
         return ev
-    band_hz = ev.band.band_hz / scale
     return dataclasses.replace(
         ev,
         shaft_hz=ev.shaft_hz / scale,
         fault_hz={k: v / scale for k, v in ev.fault_hz.items()},
         found_hz={k: v / scale for k, v in ev.found_hz.items()},
-        band=dataclasses.replace(ev.band, band_hz=band_shift.real_band_hz(band_hz) if band_shift
-                                 else band_hz),
+        band=dataclasses.replace(ev.band, band_hz=ev.band.band_hz / scale),
         freqs_hz=ev.freqs_hz / scale,
     )

@@ -23,7 +23,7 @@ import numpy as np
 from ..errors import InputError
 from ..simulate.geometry import BearingGeometry
 from ..simulate.kinematics import fault_orders
-from .electrical_lines import LINE_FREQUENCIES_HZ, LINE_FREQUENCY_RANGE
+from .electrical_lines import line_frequency_of
 from .shaft_speed import (
     BEARING_LINE_SLIP,
     MIN_SHAFT_LINES,
@@ -107,7 +107,7 @@ def _estimated_speed(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry
         source += (f", behind a stronger comb at {found.behind_comb_order:.2f} orders, the "
                    "bearing's own")
     doubt = None
-    mains = _line_frequency_of(shaft)
+    mains = line_frequency_of(shaft)
     if seen < MIN_SHAFT_LINES:
         doubt = (f"the shaft speed could not be read from the signal (only {seen} of {total} "
                  f"harmonics of {shaft * 60:.0f} rpm stand out); give --rpm")
@@ -171,15 +171,7 @@ def _clear_comb(spectrum: ShaftSpectrum, nominal_hz: float, tolerance: float) ->
     grid_step = spectrum.fs_hz / spectrum.n_samples / (4 * SHAFT_HARMONICS)   # the refinement's, Hz
     at_edge = abs(found - nominal_hz) >= nominal_hz * tolerance - grid_step
     clear = lines_db[0] >= SHAFT_LINE_DB and np.sum(lines_db >= SHAFT_LINE_DB) >= MIN_SHAFT_LINES
-    return found if clear and not at_edge and _line_frequency_of(found) is None else None
-
-
-def _line_frequency_of(shaft_hz: float) -> float | None:
-    """The line frequency (50 or 60 Hz) whose comb a shaft comb at ``shaft_hz`` (Hz) is: at it
-    or twice it, within :data:`~ballpass.diagnose.electrical_lines.LINE_FREQUENCY_RANGE`; None
-    when it is neither."""
-    return next((line for line in LINE_FREQUENCIES_HZ for multiple in (1, 2)
-                 if abs(shaft_hz / (multiple * line) - 1.0) <= LINE_FREQUENCY_RANGE), None)
+    return found if clear and not at_edge and line_frequency_of(found) is None else None
 
 
 def follow_speed_changes(signal: np.ndarray, fs_hz: float,
@@ -232,7 +224,7 @@ def baseline_speed_warning(baseline: np.ndarray, fs_hz: float, shaft_hz: float,
     if np.sum(found.lines_db >= SHAFT_LINE_DB) < MIN_SHAFT_LINES:
         return None
     combs = [found.shaft_hz] + ([found.rival_hz] if found.rival_hz is not None else [])
-    explained = [abs(comb / (order * shaft_hz) - 1.0) <= BEARING_LINE_SLIP or _line_frequency_of(comb)
+    explained = [abs(comb / (order * shaft_hz) - 1.0) <= BEARING_LINE_SLIP or line_frequency_of(comb)
                  for comb in combs for order in (1.0, *orders)]
     if any(explained):
         return None

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from fractions import Fraction
 
 import numpy as np
@@ -145,9 +146,10 @@ def test_a_slow_shafts_impacts_ringing_above_what_is_read_are_moved_down_and_rea
     limit_hz = ANALYSIS_FS_HZ / 2 / result.time_scale
     assert result.time_scale > 1 and limit_hz < 2500.0 / 2
     assert result.verdict == fault
-    assert any("read moved down to" in note for note in result.notes)
-    low, high = result.envelope.band.band_hz[0]
+    assert any("shows the fault lines more clearly" in note for note in result.notes)
+    low, high, to_low, to_high = result.band_moved_hz
     assert limit_hz < low and low < 2500.0 * 1.05 and high > 2500.0 * 0.95    # over the ring
+    assert to_high < limit_hz and to_high - to_low == pytest.approx(high - low)
 
 
 @pytest.mark.parametrize("seed", [1, 3])
@@ -181,4 +183,49 @@ def test_a_moved_band_keeps_its_envelope_and_what_lies_below_it():
     band = np.abs(hilbert(np.fft.irfft(np.where(freqs > 200, np.fft.rfft(y), 0), n)))
     inner = slice(n // 10, -n // 10)
     assert np.max(np.abs(band[inner] - envelope[inner])) < 1e-3
-    assert np.allclose(shift.real_band_hz(np.array([100.0, 400.0])), [100.0, 1_600.0])
+    assert shift.describe() == "1500-2500 Hz moved down to 300-1300 Hz"
+    # a rate that does not hold the band (a baseline recorded slower): only what lies below is kept
+    slow_t = np.arange(5_000) / 2_500.0
+    below = 0.5 * np.cos(2 * np.pi * 100.0 * slow_t)
+    slow = shift.apply(below + np.cos(2 * np.pi * 1_000.0 * slow_t), 2_500.0)
+    assert np.max(np.abs(slow - below)) < 1e-6
+
+
+def test_pulses_locked_to_the_line_frequency_ringing_above_are_not_moved_in():
+    """A sound ZA-2115 at 410 rpm (BPFO 49.5 Hz) with 50 Hz pulses ringing at 9 kHz: that band is
+    the most impulsive and shows lines, but on the line frequency's multiples, so it is not moved
+    and no outer fault is called (it was, OUTER p 0.99, when such bands were moved)."""
+    geometry = bearing_by_name("ZA-2115")
+    spec = realistic_spec({"fault": "healthy", "geometry": geometry, "shaft_hz": 410.0 / 60.0,
+                           "defect_length_m": 0.0}, 2)
+    fs_hz = 25_600.0
+    x = synthesize([spec], fs_hz, 20.0)[0]
+    t = np.arange(256) / fs_hz
+    ring = np.exp(-2 * np.pi * 0.03 * 9_000.0 * t) * np.sin(2 * np.pi * 9_000.0 * t)
+    pulses = np.zeros(len(x))
+    pulses[np.round(np.arange(0.0, 19.98, 1 / 50.0) * fs_hz).astype(int)] = x.std()
+    result = diagnose_signal(x + np.convolve(pulses, ring)[:len(x)], fs_hz, geometry, load_default_model(),
+                             rpm=410.0)
+    assert result.time_scale > 1 and result.band_moved_hz is None
+    assert result.verdict == "healthy"
+
+
+def test_random_spikes_ringing_above_do_not_displace_a_fault_read_below():
+    """A 6205 outer-race fault at 120 rpm ringing at 656 Hz (inside the 1.1 kHz read) with about
+    3 random electrical spikes a second ringing at 2.2 kHz: the spikes' band is the more
+    impulsive but shows no fault lines, so it is not moved and the fault is still called."""
+    fs_hz = 25_600.0
+    spec = realistic_spec({"fault": "outer", "geometry": GEOMETRY, "shaft_hz": 2.0,
+                           "defect_length_m": 1e-3}, 2)
+    x = synthesize([dataclasses.replace(spec, resonances=(Resonance(656.0, 0.05, 1.0),))], fs_hz, 30.0)[0]
+    rng = np.random.default_rng(2)
+    t = np.arange(int(0.02 * fs_hz)) / fs_hz
+    ring = np.exp(-2 * np.pi * 0.03 * 2_200.0 * t) * np.sin(2 * np.pi * 2_200.0 * t)
+    spikes = np.zeros(len(x))
+    count = rng.poisson(90)
+    spikes[rng.integers(0, len(x), count)] = (15 * x.std() * rng.uniform(0.5, 1.0, count)
+                                              * rng.choice([-1.0, 1.0], count))
+    result = diagnose_signal(x + np.convolve(spikes, ring)[:len(x)], fs_hz, GEOMETRY, load_default_model(),
+                             rpm=120.0)
+    assert result.time_scale > 1 and result.band_moved_hz is None
+    assert result.verdict == "outer"
