@@ -54,10 +54,10 @@ from .shaft_speed import SEARCH_MIN_HZ
 from .signal_checks import WHITE_FLATNESS, check_signal, spectral_flatness
 from .speed_scaling import (
     BandShift,
+    band_to_move_down,
     check_recording_holds,
     in_real_time,
     resonance_scale,
-    slow_shaft_band,
     time_scale,
 )
 from .speed_source import (
@@ -350,8 +350,9 @@ def _analysis_scale(signal: np.ndarray, fs_hz: float, speed: Speed, geometry: Be
                     window_s: float, healthy_sk: float, highest_hz: float | None):
     """How the recording is analysed (:mod:`~ballpass.diagnose.speed_scaling`): time-scaled for a
     shaft too fast or slow for the model; else, for one that is not too slow, the scale bringing
-    impacts ringing above the analysis range into it; for a slow one, with an impulsive band
-    above what it reads moved down into it when that shows the fault lines more clearly
+    impacts ringing above the analysis range into it; for one read as recorded that this cannot
+    slow down far enough, or a slow one, with an impulsive band above what it reads moved down
+    into it when that shows the fault lines more clearly
     (:func:`_moved_if_clearer`; ``highest_hz``: the highest frequency, Hz, every recording
     compared holds). Returns the scale, the notes saying why, the recording's windows at that
     scale, the recording as analysed and the band moved (or None)."""
@@ -364,9 +365,11 @@ def _analysis_scale(signal: np.ndarray, fs_hz: float, speed: Speed, geometry: Be
         if note:
             scaled = windows_of(signal, fs_hz * scale * high, window_s)
             return scale * high, [*notes, note], scaled, signal, None
-        return scale, notes, windows, signal, None
+        if scale < 1.0:
+            return scale, notes, windows, signal, None
     check_recording_holds(geometry, speed.shaft_hz, fs_hz, len(signal) / fs_hz, window_s, scale)
-    band_shift, why = slow_shaft_band(windows, fs_hz, speed.shaft_hz, geometry, scale, healthy_sk, highest_hz)
+    band_shift, why = band_to_move_down(windows, fs_hz, speed.shaft_hz, geometry, scale, healthy_sk,
+                                        highest_hz)
     moved, note = _moved_if_clearer(signal, fs_hz, speed.shaft_hz, geometry, scale, band_shift, why)
     if moved is None:
         return scale, notes, windows, signal, None
@@ -374,8 +377,8 @@ def _analysis_scale(signal: np.ndarray, fs_hz: float, speed: Speed, geometry: Be
 
 
 MOVED_CLEARER_DB = 3.0
-"""How much higher (dB) the clearest fault family's lines must stand in a slow shaft's moved
-band than where its recording is read for the band to be moved."""
+"""How much higher (dB) the clearest fault family's lines must stand in a moved band than
+where its recording is read for the band to be moved."""
 
 
 def _moved_if_clearer(signal: np.ndarray, fs_hz: float, shaft_hz: float, geometry: BearingGeometry,

@@ -66,7 +66,7 @@ def plot_diagnosis(result: Diagnosis, path: Path) -> None:
 
 
 def _moved_text(result: Diagnosis) -> str:
-    """How a slow shaft's band was moved (:attr:`Diagnosis.band_moved_hz`), for the title."""
+    """How a band was moved down (:attr:`Diagnosis.band_moved_hz`), for the title."""
     if result.band_moved_hz is None:
         return ""
     low, high, to_low, to_high = result.band_moved_hz

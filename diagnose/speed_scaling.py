@@ -15,9 +15,11 @@ What the recording holds still limits what can be read: a fast shaft's lines mus
 the recording's own rate (the rate rule at the real speed), and a slow shaft needs a record as
 long as one scaled window. A slow shaft's recording, sped up by ``s > 1``, is read only below
 ``4.5 kHz / s`` (576 Hz at 60 rpm on a 6205), where the impacts seldom ring: a band above that
-which stands out as impulsive (:func:`slow_shaft_band`) is moved down in frequency to where it
+which stands out as impulsive (:func:`band_to_move_down`) is moved down in frequency to where it
 is read, its envelope untouched (:class:`BandShift`), when it shows the fault lines more clearly
-there than the recording does where it is read.
+there than the recording does where it is read. So is a shaft read as recorded whose ring lies
+so high above 4.5 kHz that slowing the recording down to bring it in would take the shaft
+below what the windows resolve.
 
 The same scaling serves a recording whose impacts ring only above what the analysis rate
 holds (a 25.6 kHz recording with its bearing resonance at 6 kHz): when its most impulsive band
@@ -208,27 +210,29 @@ def _raised_cosine(distance_hz: NDArray[np.float64], edge_hz: float) -> NDArray[
     return 0.5 - 0.5 * np.cos(np.pi * np.clip(distance_hz / edge_hz, 0.0, 1.0))
 
 
-def slow_shaft_band(windows: NDArray[np.float64], fs_hz: float, shaft_hz: float,
+def band_to_move_down(windows: NDArray[np.float64], fs_hz: float, shaft_hz: float,
                     geometry: BearingGeometry, scale: float, healthy_sk: float,
                     highest_hz: float | None = None,
                     analysis_fs_hz: float = ANALYSIS_FS_HZ) -> tuple[BandShift | None, str]:
-    """The band a slow shaft's impacts may ring in, to be moved down where the analysis reads it.
+    """The band a shaft's impacts may ring in above what the analysis reads, to be moved down.
 
-    Analysed time-scaled by ``scale > 1``, a recording (``windows`` at ``fs_hz``, of a shaft at
-    ``shaft_hz``) is read only below ``analysis_fs_hz / 2 / scale``, and a bearing resonance
-    above that is lost. If a kurtogram cell above that limit (and under ``highest_hz``, Hz: what
-    every recording compared holds) stands out as :func:`resonance_scale` asks, the part of it
-    that fits between the fault lines' band floor and :data:`RESONANCE_TOP_SHARE` of the limit,
-    about its most impulsive narrower cell, is the candidate :class:`BandShift`, with a note
-    saying how it stood out. Otherwise ``(None, "")``. Whether it is moved is for the fault lines
-    it shows to decide (:mod:`~ballpass.diagnose.diagnosis`).
+    Analysed time-scaled by ``scale >= 1``, a recording (``windows`` at ``fs_hz``, of a shaft
+    at ``shaft_hz``) is read only below ``analysis_fs_hz / 2 / scale``, and a bearing resonance
+    above that is lost (at scale 1, when :func:`resonance_scale` cannot slow the recording down
+    far enough without the shaft falling below :func:`slowest_shaft_hz`). If a kurtogram cell
+    above that limit (and under ``highest_hz``, Hz: what every recording compared holds) stands
+    out as :func:`resonance_scale` asks, the part of it that fits between the fault lines' band
+    floor and :data:`RESONANCE_TOP_SHARE` of the limit, about its most impulsive narrower cell,
+    is the candidate :class:`BandShift`, with a note saying how it stood out. Otherwise
+    ``(None, "")``. Whether it is moved is for the fault lines it shows to decide
+    (:mod:`~ballpass.diagnose.diagnosis`).
     """
     limit_hz = analysis_fs_hz / 2 / scale
     top_hz = 0.95 * limit_hz
     floor_hz = float(band_floor_hz(np.array([top_line_order(geometry) * shaft_hz]),
                                    np.array([fault_orders(geometry).bpfo * shaft_hz]), limit_hz)[0])
     room_hz = RESONANCE_TOP_SHARE * top_hz - floor_hz
-    if room_hz <= 0:
+    if room_hz <= 0 or 0.95 * (highest_hz or fs_hz / 2) <= top_hz:      # nothing above to move
         return None, ""
     cells = _impulsive_cells(windows, fs_hz, shaft_hz, geometry, analysis_fs_hz)
     held = cells.high_hz <= 0.95 * (highest_hz or fs_hz / 2)

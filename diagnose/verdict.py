@@ -86,8 +86,8 @@ class Diagnosis:
     """Factor the recording's time axis was scaled by for the analysis (1: as recorded; see
     :mod:`~ballpass.diagnose.speed_scaling`)."""
     band_moved_hz: tuple[float, float, float, float] | None = None
-    """A slow shaft's band moved down into what the analysis reads: from its low and high edge
-    to its new ones, Hz (see :func:`~ballpass.diagnose.speed_scaling.slow_shaft_band`)."""
+    """A band moved down into what the analysis reads: from its low and high edge to its new
+    ones, Hz (see :func:`~ballpass.diagnose.speed_scaling.band_to_move_down`)."""
     windows: list[dict] = field(default_factory=list)
     """Every window read: its start (``start_s``, s into the recording) and its own top type
     (``type``), in time order."""

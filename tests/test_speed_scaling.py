@@ -229,3 +229,18 @@ def test_random_spikes_ringing_above_do_not_displace_a_fault_read_below():
                              rpm=120.0)
     assert result.time_scale > 1 and result.band_moved_hz is None
     assert result.verdict == "outer"
+
+
+@pytest.mark.parametrize("fault", ["outer", "inner"])
+def test_a_ring_too_high_to_slow_down_to_is_moved_down_at_the_recordings_own_time_scale(fault):
+    """A 6205 at 900 rpm ringing only at 7 kHz, recorded at 25.6 kHz: slowing it down until the
+    ring fits would drop the shaft below what the windows resolve (*uncertain* before), so the
+    ring is moved down in frequency instead, at scale 1, and the fault is called."""
+    spec = RecordSpec(fault=fault, geometry=GEOMETRY, shaft_hz=15.0, load_n=500.0, defect_length_m=0.5e-3,
+                      resonances=(Resonance(7_000.0, 0.03),), snr_db=0.0, noise_colour=0.5,
+                      slip_jitter=0.01, model="impulse", seed=5)
+    result = diagnose_signal(synthesize([spec], 25_600.0, 8.0)[0], 25_600.0, GEOMETRY, load_default_model(),
+                             rpm=900.0)
+    assert result.time_scale == 1.0 and result.verdict == fault
+    low, high, _, to_high = result.band_moved_hz
+    assert low < 7_000.0 < high and to_high < ANALYSIS_FS_HZ / 2
