@@ -26,6 +26,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import NamedTuple
 
@@ -156,7 +157,6 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     try:
         scale, scale_note, windows, signal, band_shift = _analysis_scale(
             signal, fs_hz, speed, geometry, window_s, model.healthy_peak_sk_, highest_hz)
-        check_recording_holds(geometry, speed.shaft_hz, fs_hz, len(signal) / fs_hz, window_s, scale)
         if spoiled.stretches and tracking_note:        # found again where the tracking moved them
             spoiled = spoiled._replace(stretches=spoiled_stretches(signal, fs_hz, speed.shaft_hz).stretches)
         windows, starts = _clear_windows(windows, len(signal), spoiled)
@@ -354,20 +354,24 @@ def _analysis_scale(signal: np.ndarray, fs_hz: float, speed: Speed, geometry: Be
     slow down far enough, or a slow one, with an impulsive band above what it reads moved down
     into it when that shows the fault lines more clearly
     (:func:`_moved_if_clearer`; ``highest_hz``: the highest frequency, Hz, every recording
-    compared holds). Returns the scale, the notes saying why, the recording's windows at that
-    scale, the recording as analysed and the band moved (or None)."""
+    compared holds). Refuses a recording that cannot show the fault lines at that scale
+    (:func:`~ballpass.diagnose.speed_scaling.check_recording_holds`). Returns the scale, the notes
+    saying why, the recording's windows at that scale, the recording as analysed and the band
+    moved (or None)."""
     scale = time_scale(geometry, speed.shaft_hz, fs_hz, window_s)
+    holds = partial(check_recording_holds, geometry, speed.shaft_hz, fs_hz, len(signal) / fs_hz, window_s)
     notes = _scaling_note(scale, speed, window_s)
     windows = windows_of(signal, fs_hz * scale, window_s)
     if scale <= 1.0:
         high, note = resonance_scale(windows, fs_hz * scale, speed.shaft_hz * scale, geometry,
                                      window_s, healthy_sk)
         if note:
+            holds(scale * high)
             scaled = windows_of(signal, fs_hz * scale * high, window_s)
             return scale * high, [*notes, note], scaled, signal, None
-        if scale < 1.0:
-            return scale, notes, windows, signal, None
-    check_recording_holds(geometry, speed.shaft_hz, fs_hz, len(signal) / fs_hz, window_s, scale)
+    holds(scale)
+    if scale < 1.0:
+        return scale, notes, windows, signal, None
     band_shift, why = band_to_move_down(windows, fs_hz, speed.shaft_hz, geometry, scale, healthy_sk,
                                         highest_hz)
     moved, note = _moved_if_clearer(signal, fs_hz, speed.shaft_hz, geometry, scale, band_shift, why)

@@ -226,8 +226,8 @@ def _pick_channel(path: Path, array: np.ndarray, column: str | int | None, max_s
     if column is not None:
         index = _channel_index(column)
         if index is None or index >= n_channels:
-            raise ColumnNotFound(f"{path} has {n_channels} channel(s) (shape {array.shape}): no channel "
-                             f"{column!r}; give --column as a number from 0 to {n_channels - 1}")
+            raise ColumnNotFound(f"{path} has {n_channels} channel(s) (shape {array.shape}): no "
+                                 f"channel {column!r}; give --column as a number from 0 to {n_channels - 1}")
     elif n_channels > 1:
         first = np.asarray(np.take(array, 0, axis=1 - sample_axis), dtype=np.float64)
         if not frames and looks_like_time(first):

@@ -211,9 +211,9 @@ def _raised_cosine(distance_hz: NDArray[np.float64], edge_hz: float) -> NDArray[
 
 
 def band_to_move_down(windows: NDArray[np.float64], fs_hz: float, shaft_hz: float,
-                    geometry: BearingGeometry, scale: float, healthy_sk: float,
-                    highest_hz: float | None = None,
-                    analysis_fs_hz: float = ANALYSIS_FS_HZ) -> tuple[BandShift | None, str]:
+                      geometry: BearingGeometry, scale: float, healthy_sk: float,
+                      highest_hz: float | None = None,
+                      analysis_fs_hz: float = ANALYSIS_FS_HZ) -> tuple[BandShift | None, str]:
     """The band a shaft's impacts may ring in above what the analysis reads, to be moved down.
 
     Analysed time-scaled by ``scale >= 1``, a recording (``windows`` at ``fs_hz``, of a shaft
@@ -232,11 +232,12 @@ def band_to_move_down(windows: NDArray[np.float64], fs_hz: float, shaft_hz: floa
     floor_hz = float(band_floor_hz(np.array([top_line_order(geometry) * shaft_hz]),
                                    np.array([fault_orders(geometry).bpfo * shaft_hz]), limit_hz)[0])
     room_hz = RESONANCE_TOP_SHARE * top_hz - floor_hz
-    if room_hz <= 0 or 0.95 * (highest_hz or fs_hz / 2) <= top_hz:      # nothing above to move
+    held_hz = 0.95 * (highest_hz or fs_hz / 2)          # the top of what every recording holds
+    if room_hz <= 0 or held_hz <= top_hz:               # nothing above to move
         return None, ""
     cells = _impulsive_cells(windows, fs_hz, shaft_hz, geometry, analysis_fs_hz)
-    held = cells.high_hz <= 0.95 * (highest_hz or fs_hz / 2)
-    best, rival = _standing_out(cells, (cells.high_hz > top_hz) & held, cells.high_hz <= top_hz, healthy_sk)
+    above = (cells.high_hz > top_hz) & (cells.high_hz <= held_hz)
+    best, rival = _standing_out(cells, above, cells.high_hz <= top_hz, healthy_sk)
     if best is None:
         return None, ""
     low, high = float(cells.low_hz[best]), float(cells.high_hz[best])

@@ -382,8 +382,8 @@ def _resolve_column(path: Path, layout: _Layout, names: list[str], column: str |
     columns = listing([f"{j} {name!r}" for j, name in enumerate(names)])
     j = _column_index(column, names)
     if j is None:
-        raise ColumnNotFound(f"{path} has no column {column!r}; its columns are {columns} (give --column as "
-                         "a name or 0-based index)")
+        raise ColumnNotFound(f"{path} has no column {column!r}; its columns are {columns} (give "
+                             "--column as a name or 0-based index)")
     if layout.kinds[j] != "num":
         raise InputError(f"column {names[j]!r} of {path} holds no numbers; choose one of {columns}")
     return j
