@@ -60,6 +60,7 @@ from .speed_scaling import (
     check_recording_holds,
     in_real_time,
     resonance_scale,
+    scaling_note,
     time_scale,
 )
 from .speed_source import (
@@ -377,12 +378,13 @@ def _size_estimate(model: BearingDiagnosisModel, features, fault_type: str):
 def _analysis_scale(signal: np.ndarray, fs_hz: float, speed: Speed, geometry: BearingGeometry,
                     window_s: float, healthy_sk: float, highest_hz: float | None):
     """How the recording is analysed (:mod:`~ballpass.diagnose.speed_scaling`): time-scaled for a
-    shaft too fast or slow for the model; else, for one that is not too slow, the scale bringing
-    impacts ringing above the analysis range into it; for one read as recorded that this cannot
-    slow down far enough, or a slow one, with an impulsive band above what it reads moved down
-    into it when that shows the fault lines more clearly
-    (:func:`_moved_if_clearer`; ``highest_hz``: the highest frequency, Hz, every recording
-    compared holds). Refuses a recording that cannot show the fault lines at that scale
+    shaft too fast or slow for the model; then, for one not too slow, time-scaled further to
+    bring impacts ringing above the analysis range into it, when their band stands out as
+    impulsive or shows the fault lines :data:`LINES_DECIDE_DB` more clearly (:func:`_clearer`);
+    for one read as recorded that cannot be slowed down far enough, or a slow one, with the most
+    impulsive band above what it reads moved down into it when that shows the fault lines more
+    clearly (:func:`_moved_if_clearer`; ``highest_hz``: the highest frequency, Hz, every
+    recording compared holds). Refuses a recording that cannot show the fault lines at that scale
     (:func:`~ballpass.diagnose.speed_scaling.check_recording_holds`). Returns the scale, the notes
     saying why, the recording's windows at that scale, the recording as analysed and the band
     moved (or None)."""
@@ -390,49 +392,75 @@ def _analysis_scale(signal: np.ndarray, fs_hz: float, speed: Speed, geometry: Be
     holds = partial(check_recording_holds, geometry, speed.shaft_hz, fs_hz, len(signal) / fs_hz, window_s)
     notes = _scaling_note(scale, speed, window_s)
     windows = windows_of(signal, fs_hz * scale, window_s)
+    proposal = None
     if scale <= 1.0:
-        high, note = resonance_scale(windows, fs_hz * scale, speed.shaft_hz * scale, geometry,
-                                     window_s, healthy_sk)
-        if note:
-            holds(scale * high)
-            scaled = windows_of(signal, fs_hz * scale * high, window_s)
-            return scale * high, [*notes, note], scaled, signal, None
+        proposal = resonance_scale(windows, fs_hz * scale, speed.shaft_hz * scale, geometry,
+                                   window_s, healthy_sk)
+        if proposal is not None:
+            to = scale * proposal.scale
+            clearer = "" if proposal.stands_out else _clearer(
+                _evidence(signal, fs_hz * scale, speed.shaft_hz * scale, geometry, scale)[1],
+                *_evidence(signal, fs_hz * to, speed.shaft_hz * to, geometry, to), stands_out=False)
+            if proposal.stands_out or clearer:
+                holds(to)
+                taken = proposal if proposal.stands_out else proposal._replace(
+                    why=f"{proposal.why} and shows the fault lines more clearly {clearer}")
+                return (to, [*notes, scaling_note(taken, proposal.scale, speed.shaft_hz * scale)],
+                        windows_of(signal, fs_hz * to, window_s), signal, None)
     holds(scale)
-    if scale < 1.0:
+    if scale < 1.0 or proposal is not None:     # the band proposed did not show the lines better
         return scale, notes, windows, signal, None
-    band_shift, why = band_to_move_down(windows, fs_hz, speed.shaft_hz, geometry, scale, healthy_sk,
-                                        highest_hz)
-    moved, note = _moved_if_clearer(signal, fs_hz, speed.shaft_hz, geometry, scale, band_shift, why)
+    band_shift, why, stands_out = band_to_move_down(windows, fs_hz, speed.shaft_hz, geometry, scale,
+                                                    healthy_sk, highest_hz)
+    moved, note = _moved_if_clearer(signal, fs_hz, speed.shaft_hz, geometry, scale, band_shift, why,
+                                    stands_out)
     if moved is None:
         return scale, notes, windows, signal, None
     return scale, [*notes, note], windows_of(moved, fs_hz * scale, window_s), moved, band_shift
 
 
 MOVED_CLEARER_DB = 3.0
-"""How much higher (dB) the clearest fault family's lines must stand in a moved band than
-where its recording is read for the band to be moved."""
+"""How much higher (dB) the clearest fault family's lines must stand in a band brought into the
+analysis (moved, or time-scaled in) than where its recording is read for it to be taken, when
+the band stands out as impulsive."""
+LINES_DECIDE_DB = 8.0
+"""The same for a band that does not stand out as impulsive, where the lines alone decide. A
+sound bearing's high ball-pass harmonics beat in such a band too: simulated sound machines at
+3600-5400 rpm read up to 6 dB clearer in the band above the analysis range, faults ringing
+only up there (impacts overlapping, 6 dB under the noise) 8-20 dB."""
+
+
+def _clearer(before: list[LineEvidence], ev, lines: list[LineEvidence], stands_out: bool) -> str:
+    """How much clearer the fault lines (``ev``, ``lines``) read another way stand than
+    ``before``, as a note's words, if their clearest family stands :data:`MOVED_CLEARER_DB`
+    higher (:data:`LINES_DECIDE_DB` if the band read does not ``stand_out`` as impulsive) and
+    not on the line frequency (or twice it): an impulsive band of random spikes shows no lines,
+    and pulses locked to the mains ring a band as readily as impacts do. "" otherwise."""
+    fault, clearer = _clearest_lines(lines)
+    was = _clearest_lines(before)[1]
+    margin = MOVED_CLEARER_DB if stands_out else LINES_DECIDE_DB
+    if (not math.isfinite(clearer) or clearer < was + margin
+            or line_frequency_of(ev.found_hz[FAMILY_OF_FAULT[fault]]) is not None):
+        return ""
+    return f"({fault} {clearer:+.1f} dB, against {was:+.1f} dB where the recording is read)"
 
 
 def _moved_if_clearer(signal: np.ndarray, fs_hz: float, shaft_hz: float, geometry: BearingGeometry,
-                      scale: float, band_shift: BandShift | None, why: str) -> tuple[np.ndarray | None, str]:
-    """``signal`` with ``band_shift`` applied, and a note, if its clearest fault family's lines
-    stand :data:`MOVED_CLEARER_DB` higher so than where it is read (time-scaled by ``scale``)
-    and not on the line frequency (or twice it): an impulsive band of random spikes shows no
-    lines, and pulses locked to the mains ring a band as readily as impacts do.
-    ``(None, "")`` otherwise."""
+                      scale: float, band_shift: BandShift | None, why: str,
+                      stands_out: bool) -> tuple[np.ndarray | None, str]:
+    """``signal`` with ``band_shift`` applied, and a note, if that shows the fault lines
+    :func:`_clearer` than where it is read (time-scaled by ``scale``; ``stands_out``: whether the
+    band stood out as impulsive). ``(None, "")`` otherwise."""
     if band_shift is None:
         return None, ""
     moved = band_shift.apply(signal, fs_hz)
-    ev, lines = _evidence(moved, fs_hz * scale, shaft_hz * scale, geometry, scale)
-    fault, clearer = _clearest_lines(lines)
-    before = _clearest_lines(_evidence(signal, fs_hz * scale, shaft_hz * scale, geometry, scale)[1])[1]
-    if (not math.isfinite(clearer) or clearer < before + MOVED_CLEARER_DB
-            or line_frequency_of(ev.found_hz[FAMILY_OF_FAULT[fault]]) is not None):
+    clearer = _clearer(_evidence(signal, fs_hz * scale, shaft_hz * scale, geometry, scale)[1],
+                       *_evidence(moved, fs_hz * scale, shaft_hz * scale, geometry, scale), stands_out)
+    if not clearer:
         return None, ""
-    return moved, (f"{why}, shows the fault lines more clearly ({fault} {clearer:+.1f} dB, against "
-                   f"{before:+.1f} dB where the recording is read): {band_shift.describe()} (its envelope, "
-                   f"and so every fault line, as it is), in place of what the recording holds from "
-                   f"{band_shift.placed_hz[0]:.0f} Hz up")
+    return moved, (f"{why}, shows the fault lines more clearly {clearer}: {band_shift.describe()} (its "
+                   f"envelope, and so every fault line, as it is), in place of what the recording holds "
+                   f"from {band_shift.placed_hz[0]:.0f} Hz up")
 
 
 def _clearest_lines(lines: list[LineEvidence]) -> tuple[str, float]:

@@ -125,46 +125,69 @@ def _impulsive_cells(windows: NDArray[np.float64], fs_hz: float, shaft_hz: float
     return _Cells(lo[usable], hi[usable], np.median(kg.sk, axis=0)[usable])
 
 
-def _standing_out(cells: _Cells, above: NDArray[np.bool_], inside: NDArray[np.bool_],
-                  healthy_sk: float) -> tuple[int | None, float]:
-    """The most impulsive of the ``above`` cells if it is :data:`RESONANCE_SK_FACTOR` times as
-    impulsive as every ``inside`` cell and as ``healthy_sk`` (a sound machine's), else None; and
-    the higher of those two."""
+def _most_impulsive(cells: _Cells, above: NDArray[np.bool_], inside: NDArray[np.bool_],
+                    healthy_sk: float) -> tuple[int | None, float, bool]:
+    """The most impulsive of the ``above`` cells (None if there is none); the highest spectral
+    kurtosis of the ``inside`` cells and ``healthy_sk`` (a sound machine's); and whether the
+    cell stands out, :data:`RESONANCE_SK_FACTOR` times as impulsive as that."""
     rival = max(float(cells.sk[inside].max()) if inside.any() else 0.0, healthy_sk)
     if not above.any():
-        return None, rival
+        return None, rival, False
     best = int(np.flatnonzero(above)[np.argmax(cells.sk[above])])
-    return (best if cells.sk[best] >= RESONANCE_SK_FACTOR * rival else None), rival
+    return best, rival, bool(cells.sk[best] >= RESONANCE_SK_FACTOR * rival)
+
+
+def _impulsiveness_note(cells: _Cells, best: int, rival: float, where: str) -> str:
+    """How impulsive cell ``best`` is, against the ``rival`` spectral kurtosis ``where``."""
+    return (f"{cells.low_hz[best]:.0f}-{cells.high_hz[best]:.0f} Hz (spectral kurtosis "
+            f"{cells.sk[best]:.2f}, against up to {rival:.2f} {where} or on a sound machine)")
+
+
+class ScaleProposal(NamedTuple):
+    """A time scale that brings impacts ringing above the analysis range into it."""
+
+    scale: float
+    why: str                 # where the band lies and how impulsive it is, for a note
+    stands_out: bool         # impulsive enough to be taken without asking the fault lines
 
 
 def resonance_scale(windows: NDArray[np.float64], fs_hz: float, shaft_hz: float,
                     geometry: BearingGeometry, window_s: float, healthy_sk: float,
-                    analysis_fs_hz: float = ANALYSIS_FS_HZ) -> tuple[float, str | None]:
-    """The time scale that brings impacts ringing above the analysis range into it, and a note.
+                    analysis_fs_hz: float = ANALYSIS_FS_HZ) -> ScaleProposal | None:
+    """The time scale that would bring impacts ringing above the analysis range into it.
 
     A recording sampled faster than the analysis rate may hold the impacts' resonance only
-    above the analysis Nyquist frequency. If its most impulsive kurtogram cell there (median
-    over up to :data:`RESONANCE_WINDOWS` windows of ``window_s`` seconds, ``windows`` at
-    ``fs_hz``) is :data:`RESONANCE_SK_FACTOR` times as impulsive as every cell inside the range
-    and as ``healthy_sk`` (a sound machine's), the recording is analysed time-scaled so that the
-    cell's top lands at :data:`RESONANCE_TOP_SHARE` of the range, as long as the shaft stays
-    above :func:`slowest_shaft_hz`. Otherwise ``(1.0, None)``.
+    above the analysis Nyquist frequency. Its most impulsive kurtogram cell there (median over
+    up to :data:`RESONANCE_WINDOWS` windows of ``window_s`` seconds, ``windows`` at ``fs_hz``)
+    is proposed: the scale that puts the cell's top at :data:`RESONANCE_TOP_SHARE` of the range,
+    as long as the shaft stays above :func:`slowest_shaft_hz`. It *stands out* when it is
+    :data:`RESONANCE_SK_FACTOR` times as impulsive as every cell inside the range and as
+    ``healthy_sk`` (a sound machine's); otherwise the fault lines must decide
+    (:mod:`~ballpass.diagnose.diagnosis`): impacts as frequent as the ring is long (a fast
+    shaft, many balls, a damped ring) overlap, and their band is barely more impulsive than
+    noise though its envelope shows their lines clearly. None if there is nothing to propose.
     """
     top_hz = 0.95 * analysis_fs_hz / 2
     if fs_hz / 2 <= top_hz / RESONANCE_TOP_SHARE:
-        return 1.0, None
+        return None
     cells = _impulsive_cells(windows, fs_hz, shaft_hz, geometry, analysis_fs_hz)
-    best, rival = _standing_out(cells, cells.high_hz > top_hz, cells.high_hz <= top_hz, healthy_sk)
+    best, rival, stands_out = _most_impulsive(cells, cells.high_hz > top_hz, cells.high_hz <= top_hz,
+                                              healthy_sk)
     if best is None:
-        return 1.0, None
+        return None
     scale = _exact(RESONANCE_TOP_SHARE * top_hz / cells.high_hz[best], fs_hz, analysis_fs_hz)
     if shaft_hz * scale < slowest_shaft_hz(geometry, window_s):
-        return 1.0, None
-    return scale, (f"the most impulsive band, {cells.low_hz[best]:.0f}-{cells.high_hz[best]:.0f} Hz "
-                   f"(spectral kurtosis {cells.sk[best]:.2f}; at most {rival:.2f} below {top_hz:.0f} Hz "
-                   f"or on a sound machine), lies above the {analysis_fs_hz:g} Hz analysis: analysed "
-                   f"time-scaled by {scale:.3g}, as at {shaft_hz * scale * 60:.0f} rpm, to bring it in "
-                   "(every line keeps its order; frequencies are given in real Hz)")
+        return None
+    return ScaleProposal(scale, "the most impulsive band, "
+                         + _impulsiveness_note(cells, best, rival, f"below {top_hz:.0f} Hz")
+                         + f", lies above the {analysis_fs_hz:g} Hz analysis", stands_out)
+
+
+def scaling_note(proposal: ScaleProposal, scale: float, shaft_hz: float) -> str:
+    """The note of a recording (of a shaft at ``shaft_hz``, Hz) analysed time-scaled by ``scale``
+    as ``proposal`` asks."""
+    return (f"{proposal.why}: analysed time-scaled by {scale:.3g}, as at {shaft_hz * scale * 60:.0f} rpm, "
+            "to bring it in (every line keeps its order; frequencies are given in real Hz)")
 
 
 class BandShift(NamedTuple):
@@ -212,19 +235,20 @@ def _raised_cosine(distance_hz: NDArray[np.float64], edge_hz: float) -> NDArray[
 def band_to_move_down(windows: NDArray[np.float64], fs_hz: float, shaft_hz: float,
                       geometry: BearingGeometry, scale: float, healthy_sk: float,
                       highest_hz: float | None = None,
-                      analysis_fs_hz: float = ANALYSIS_FS_HZ) -> tuple[BandShift | None, str]:
+                      analysis_fs_hz: float = ANALYSIS_FS_HZ) -> tuple[BandShift | None, str, bool]:
     """The band a shaft's impacts may ring in above what the analysis reads, to be moved down.
 
     Analysed time-scaled by ``scale >= 1``, a recording (``windows`` at ``fs_hz``, of a shaft
     at ``shaft_hz``) is read only below ``analysis_fs_hz / 2 / scale``, and a bearing resonance
     above that is lost (at scale 1, when :func:`resonance_scale` cannot slow the recording down
     far enough without the shaft falling below :func:`slowest_shaft_hz`). If a kurtogram cell
-    above that limit (and under ``highest_hz``, Hz: what every recording compared holds) stands
-    out as :func:`resonance_scale` asks, the part of it that fits between the fault lines' band
-    floor and :data:`RESONANCE_TOP_SHARE` of the limit, about its most impulsive narrower cell,
-    is the candidate :class:`BandShift`, with a note saying how it stood out. Otherwise
-    ``(None, "")``. Whether it is moved is for the fault lines it shows to decide
-    (:mod:`~ballpass.diagnose.diagnosis`).
+    above that limit (and under ``highest_hz``, Hz: what every recording compared holds), the
+    most impulsive, is a candidate: the part of it that fits between the fault lines' band floor
+    and :data:`RESONANCE_TOP_SHARE` of the limit, about its most impulsive narrower cell, is the
+    :class:`BandShift`, with a note saying how impulsive it is, and whether it stands out as
+    :func:`resonance_scale` asks. ``(None, "", False)`` if there is none. Whether it is moved is
+    for the fault lines it shows to decide (:mod:`~ballpass.diagnose.diagnosis`), the more
+    strictly if it does not stand out.
     """
     limit_hz = analysis_fs_hz / 2 / scale
     top_hz = 0.95 * limit_hz
@@ -233,12 +257,14 @@ def band_to_move_down(windows: NDArray[np.float64], fs_hz: float, shaft_hz: floa
     room_hz = RESONANCE_TOP_SHARE * top_hz - floor_hz
     held_hz = 0.95 * (highest_hz or fs_hz / 2)          # the top of what every recording holds
     if room_hz <= 0 or held_hz <= top_hz:               # nothing above to move
-        return None, ""
+        return None, "", False
     cells = _impulsive_cells(windows, fs_hz, shaft_hz, geometry, analysis_fs_hz)
     above = (cells.high_hz > top_hz) & (cells.high_hz <= held_hz)
-    best, rival = _standing_out(cells, above, cells.high_hz <= top_hz, healthy_sk)
+    best, rival, stands_out = _most_impulsive(cells, above, cells.high_hz <= top_hz, healthy_sk)
     if best is None:
-        return None, ""
+        return None, "", False
+    why = (f"the most impulsive band above the {limit_hz:.0f} Hz read, "
+           + _impulsiveness_note(cells, best, rival, "below"))
     low, high = float(cells.low_hz[best]), float(cells.high_hz[best])
     if high - low > room_hz:            # about the most impulsive cell within it that fits
         within = (cells.low_hz >= low) & (cells.high_hz <= high) & (cells.high_hz - cells.low_hz <= room_hz)
@@ -246,10 +272,7 @@ def band_to_move_down(windows: NDArray[np.float64], fs_hz: float, shaft_hz: floa
                   float((cells.low_hz[within] + cells.high_hz[within])[np.argmax(cells.sk[within])]) / 2)
         low = min(max(low, centre - room_hz / 2), high - room_hz)
         high = low + room_hz
-    return (BandShift((low, high), high - RESONANCE_TOP_SHARE * top_hz),
-            f"the most impulsive band above the {limit_hz:.0f} Hz read, {cells.low_hz[best]:.0f}-"
-            f"{cells.high_hz[best]:.0f} Hz (spectral kurtosis {cells.sk[best]:.2f}; at most {rival:.2f} "
-            "below or on a sound machine)")
+    return BandShift((low, high), high - RESONANCE_TOP_SHARE * top_hz), why, stands_out
 
 
 def check_recording_holds(geometry: BearingGeometry, shaft_hz: float, fs_hz: float,

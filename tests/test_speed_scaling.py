@@ -7,11 +7,12 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
-from scipy.signal import hilbert
+from _synthetic import impulse_records
+from scipy.signal import butter, hilbert, sosfiltfilt
 
 from ballpass.datasets.sampling import realistic_spec
 from ballpass.diagnose.band_selection import BALL_PASS_HARMONICS_BELOW_BAND
-from ballpass.diagnose.diagnosis import diagnose_signal
+from ballpass.diagnose.diagnosis import diagnose_signal, windows_of
 from ballpass.diagnose.fault_bands import family_orders, highest_line_order
 from ballpass.diagnose.features import max_shaft_hz
 from ballpass.diagnose.model_store import load_default_model
@@ -21,7 +22,8 @@ from ballpass.diagnose.speed_scaling import (
     BandShift,
     _exact,
     _impulsive_cells,
-    _standing_out,
+    _most_impulsive,
+    resonance_scale,
     slowest_shaft_hz,
     time_scale,
 )
@@ -144,6 +146,37 @@ def test_impacts_ringing_above_the_analysis_range_are_brought_into_it(fault):
     assert result.shaft_hz == pytest.approx(30.0)
 
 
+@pytest.mark.parametrize("fault", ["outer", "inner"])
+def test_impacts_ringing_above_the_analysis_barely_more_impulsive_than_noise_are_brought_in_by_their_lines(
+        fault):
+    """A 6205 fault at 1800 rpm ringing only at 6 kHz, 6 dB under white noise, recorded at
+    20.48 kHz (an independent generator): its band is less impulsive than a sound machine's
+    (spectral kurtosis about 1, against 1.3), so kurtosis alone would not bring it in and it was
+    called HEALTHY (p 0.98); its envelope shows the fault lines far more clearly time-scaled in
+    than where the recording is read, so it is analysed that way and called right."""
+    fs_hz = 20_480.0
+    x = impulse_records(fault, GEOMETRY, 30.0, fs_hz=fs_hz, duration_s=4.0, resonance_hz=6_000.0,
+                        snr_db=-6.0, seed=1)[0]
+    model = load_default_model()
+    proposal = resonance_scale(windows_of(x, fs_hz, 1.0), fs_hz, 30.0, GEOMETRY, 1.0, model.healthy_peak_sk_)
+    assert proposal is not None and not proposal.stands_out
+    result = diagnose_signal(x, fs_hz, GEOMETRY, model, rpm=1800.0)
+    assert result.time_scale == pytest.approx(proposal.scale) and result.verdict == fault
+    assert any("shows the fault lines more clearly" in note for note in result.notes)
+
+
+def test_a_sound_machine_recorded_fast_with_a_ring_above_is_not_time_scaled():
+    """White noise with a 6 kHz mode excited by noise, no impacts: the band above is proposed
+    (it is the most impulsive there) but shows no lines, so the recording is read as it is."""
+    fs_hz = 20_480.0
+    noise = np.random.default_rng(4).standard_normal((2, round(4 * fs_hz)))
+    mode = butter(2, (5_700.0, 6_300.0), "bandpass", fs=fs_hz, output="sos")
+    x = noise[0] + 3 * sosfiltfilt(mode, noise[1])
+    assert resonance_scale(windows_of(x, fs_hz, 1.0), fs_hz, 30.0, GEOMETRY, 1.0, 1.3) is not None
+    result = diagnose_signal(x, fs_hz, GEOMETRY, load_default_model(), rpm=1800.0)
+    assert result.time_scale == 1.0 and result.verdict in ("healthy", "uncertain")
+
+
 def test_a_shaft_just_fast_enough_before_the_scale_is_rounded_is_analysed_unscaled():
     """The scale is rounded to an exact resampling ratio before it is checked against the slowest
     shaft: a shaft the rounding would take under it is analysed at scale 1, not refused."""
@@ -151,7 +184,7 @@ def test_a_shaft_just_fast_enough_before_the_scale_is_rounded_is_analysed_unscal
     windows = x[: 4 * 25_600].reshape(4, 25_600)
     top_hz = 0.95 * ANALYSIS_FS_HZ / 2
     cells = _impulsive_cells(windows, 25_600.0, 15.7, GEOMETRY, ANALYSIS_FS_HZ)
-    best, _ = _standing_out(cells, cells.high_hz > top_hz, cells.high_hz <= top_hz, 1.3)
+    best, _, _ = _most_impulsive(cells, cells.high_hz > top_hz, cells.high_hz <= top_hz, 1.3)
     wanted = RESONANCE_TOP_SHARE * top_hz / cells.high_hz[best]
     slowest = slowest_shaft_hz(GEOMETRY, 1.0)
     low, high = slowest / wanted, slowest / _exact(wanted, 25_600.0, ANALYSIS_FS_HZ)
