@@ -29,6 +29,8 @@ SNIFF_LINES = 400
 """Non-blank lines of the sniffed block that decide the layout."""
 
 # pandas' default missing-value tokens: read as NaN, then refused with their line number.
+EXACT_WIDTH = 4
+"""Widest table (columns) whose every row's width is checked as it is read (:func:`_parse`)."""
 TAIL_BYTES = 1 << 16
 """Bytes read from a table's end to count the blank lines that close it."""
 _MISSING_SPLIT = re.compile(r"\s*[,;\t ]\s*")
@@ -425,11 +427,20 @@ def _column_index(column: str | int, names: list[str]) -> int | None:
 # ----------------------------------------------------------------------------- parsing
 
 def _parse(path: Path, layout: _Layout, usecols: list[int], names: list[str], max_samples: int):
-    """The used columns of the whole file, float64, finite, at most ``max_samples`` rows."""
+    """The used columns of the whole file, float64, finite, at most ``max_samples`` rows.
+
+    In a table of at most :data:`EXACT_WIDTH` columns with no text column, a row with more cells
+    than the table is refused wherever it lies: every column is read, and one more past them,
+    empty in every row of the table's width (pandas, asked for some columns only, would cut such
+    a row to the table's width without a word; a wider table is read so, to save memory)."""
+    width = len(layout.kinds)
+    exact = width <= EXACT_WIDTH and "text" not in layout.kinds
+    read = [*range(width + 1)] if exact else usecols
     options = {"sep": r"\s+" if layout.sep == _WHITESPACE else layout.sep, "decimal": layout.decimal,
-               "header": None, "skiprows": layout.start, "usecols": usecols, "nrows": max_samples + 1,
+               "header": None, "skiprows": layout.start, "nrows": max_samples + 1,
                "dtype": dict.fromkeys(usecols, np.float64), "engine": "c", "encoding": layout.encoding,
-               "encoding_errors": "replace", "skip_blank_lines": False, "quotechar": '"'}
+               "encoding_errors": "replace", "skip_blank_lines": False, "quotechar": '"',
+               **({"names": read} if exact else {"usecols": usecols})}
     if layout.sep != _WHITESPACE:
         options["skipinitialspace"] = True
     try:
@@ -437,6 +448,12 @@ def _parse(path: Path, layout: _Layout, usecols: list[int], names: list[str], ma
     except Exception as exc:   # pandas reports bad cells without their line: find it
         raise _locate_problem(path, layout, usecols, names, finite_ok=True) or InputError(
             f"cannot read {path} as a table ({exc}); check that every line holds the same columns") from None
+    if exact:
+        extra = frame[width].notna().to_numpy()
+        if extra.any():
+            raise _locate_problem(path, layout, usecols, names, finite_ok=True) or InputError(
+                f"{path} row {int(np.argmax(extra)) + 1} has more fields than the table; fix or delete it")
+        frame = frame[usecols]
     trailing = _trailing_blank_lines(path, layout.encoding)
     if trailing and len(frame) >= trailing and frame.iloc[-trailing:].isna().all(axis=None):
         frame = frame.iloc[:-trailing]           # blank lines at the end are no samples
@@ -490,12 +507,14 @@ def _field_count_error(path: Path, number: int, width: int, n_fields: int) -> In
 
 def _locate_problem(path: Path, layout: _Layout, usecols: list[int], names: list[str], *, finite_ok: bool,
                     count: int = 0, before: int | None = None) -> InputError | None:
-    """The first line (before line ``before``, if given) whose used cells are not finite numbers
-    (only text cells when ``finite_ok``)."""
+    """The first line (before line ``before``, if given) with more cells than the table, or whose
+    used cells are not finite numbers (only text cells when ``finite_ok``)."""
     for number, line in _data_lines(path, layout):
         if before is not None and number > before:
             return None
         cells = _split(line, layout.sep)
+        if len(cells) > len(layout.kinds):
+            return _field_count_error(path, number, len(cells), len(layout.kinds))
         for j in usecols:
             if j >= len(cells):
                 return _field_count_error(path, number, len(cells), len(layout.kinds))

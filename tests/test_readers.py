@@ -315,6 +315,25 @@ def test_a_row_of_another_width_is_refused_not_cut(tmp_path, rows, bad, fragment
     refused(write(tmp_path / "r.csv", "\n".join([header, *rows]) + "\n"), re.escape(fragment))
 
 
+@pytest.mark.parametrize("bad", ["2500,2,9", "2500,2,note", "2500,2,3,4,5"])
+def test_a_longer_row_far_below_what_is_sniffed_is_refused_with_its_line(tmp_path, bad):
+    """Line 2502 lies far below the 400 lines the layout is read from; pandas, asked for the used
+    columns only, would cut the row to the table's width."""
+    rows = [f"{i},{i % 7}" for i in range(3000)]
+    rows[2500] = bad
+    width = len(bad.split(","))
+    refused(write(tmp_path / "r.csv", "\n".join(["time,accel", *rows]) + "\n"),
+            f"line 2502 has {width} field\\(s\\) where the table has 2")
+
+
+def test_a_stray_word_far_down_an_unused_column_does_not_stop_the_read(tmp_path):
+    rows = [f"{i / 1000!r},{i % 7},{i % 3}" for i in range(3000)]
+    rows[2500] = f"2.5,{2500 % 7},n/a?"
+    rec = read_recording(write(tmp_path / "r.csv", "\n".join(["time,accel,other", *rows]) + "\n"),
+                         column="accel")
+    np.testing.assert_array_equal(rec.signal, [i % 7 for i in range(3000)])
+
+
 def test_irregular_time_column_is_refused_unless_fs_is_given(tmp_path):
     t = np.arange(100) / 1000.0
     t[60:] += 0.05                                   # a 50 ms gap before row 60
