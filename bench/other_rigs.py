@@ -14,6 +14,7 @@ the real recordings are what ``ballpass evaluate`` is for.
     python bench/other_rigs.py --seeds 4 --defect-mm 1.0 --jobs 2
     python bench/other_rigs.py --rpm 300 5400 --duration 8 --seeds 2   # outside the model's speeds
     python bench/other_rigs.py --rates 25600 48000 --resonance-factor 2.5  # rings at 2-10 kHz
+    python bench/other_rigs.py --out rows.csv     # also every record's verdict, to compare two versions
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from __future__ import annotations
 import argparse
 import itertools
 from dataclasses import replace
+from pathlib import Path
 
 import pandas as pd
 from joblib import Parallel, delayed
@@ -31,6 +33,7 @@ from ballpass.diagnose.diagnosis import diagnose_signal
 from ballpass.diagnose.model_store import load_default_model
 from ballpass.diagnose.verdict import UNCERTAIN
 from ballpass.errors import InputError
+from ballpass.fileio import atomic_path
 from ballpass.simulate.catalogue import CATALOGUE
 from ballpass.simulate.records import synthesize
 
@@ -82,13 +85,20 @@ def main() -> None:
     parser.add_argument("--resonance-factor", type=float, default=1.0,
                         help="multiply every drawn housing resonance frequency by this")
     parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--out", type=Path, help="also write every record's case and verdict to this CSV "
+                        "(not over an existing file)")
     args = parser.parse_args()
+    if args.out is not None and args.out.exists():
+        parser.error(f"{args.out} exists; name another file")
     cases = list(itertools.product(CATALOGUE, args.rates, args.rpm, FAULTS, range(args.seeds)))
     # every case its own seed, so that each draws its own nuisances (slip, resonances, noise...)
     rows = Parallel(n_jobs=args.jobs)(
         delayed(diagnose_case)(*case[:4], seed, args.defect_mm, args.duration, args.resonance_factor)
         for seed, case in enumerate(tqdm(cases, desc="records")))
     results = pd.DataFrame(rows)
+    if args.out is not None:
+        with atomic_path(args.out) as tmp:
+            results.to_csv(tmp, index=False)
     right = (results["verdict"] == results["truth"]).mean()
     wrong = ((results["verdict"] != results["truth"])
              & ~results["verdict"].isin([UNCERTAIN, REFUSED])).mean()
