@@ -154,6 +154,11 @@ def _sniff(path: Path, raw: bytes, *, complete: bool) -> tuple[_Layout, list[str
         raise InputError(f"{path} holds no numbers (only blank lines); give a table with one sample per line")
     complete = complete and len(lines) <= SNIFF_LINES
     lines = lines[:SNIFF_LINES]
+    grouped = _thousands_grouped(lines)
+    if grouped is not None:
+        raise InputError(f"{path} line {grouped[0] + 1}: {grouped[1]!r} is written with thousands separators "
+                         "(groups of three digits set off by '.' or ','), which are not read; save the "
+                         "numbers without them (e.g. 1885.95)")
     best = max((_try_dialect(lines, sep, decimal, rank) for rank, (sep, decimal) in enumerate(_DIALECTS)),
                key=lambda found: found[0] if found else (), default=None)
     missing = next((number for number, line in lines[:best[3] if best else len(lines)]
@@ -191,6 +196,36 @@ def _sniff(path: Path, raw: bytes, *, complete: bool) -> tuple[_Layout, list[str
     if sep != "," and len(kinds) > 1:
         notes.append(f"columns separated by {_SEPARATOR_NAMES[sep]}")
     return _Layout(encoding, sep, decimal, start, kinds, names, sample, complete), notes
+
+
+_QUOTED_US_THOUSANDS = re.compile(r'"[+-]?\d{1,3}(,\d{3})+(\.\d*)?"')
+"""A quoted number with ',' between thousands ("1,234.5"): quotes make it one cell."""
+_GERMAN_THOUSANDS = re.compile(r"(?:^|[;\t| ])([+-]?\d{1,3}(?:\.\d{3})+,\d+)(?=$|[;\t| ])")
+"""A number with '.' between thousands and a decimal comma (1.234,5), as a cell of a table not
+separated by commas (or a whole line)."""
+_GERMAN_NUMBER_LINE = re.compile(r"[+-]?\d{1,3}(\.\d{3})*,\d+")
+
+
+def _thousands_grouped(lines: list[tuple[int, str]]) -> tuple[int, str] | None:
+    """The first (line index, cell) of the sniffed ``lines`` whose number is written with
+    thousands separators, where that reading is unambiguous; None if there is none. A quoted
+    "1,234.5" is one; so is 1.234,5 between ';', tab, '|' or blank separators. A line such as
+    1.234,5 alone could be two comma-separated columns (a time and a count): it counts only if
+    every line of numbers reads as one such number, with as many decimals each, some negative and
+    one with a group."""
+    for number, line in lines:
+        found = _QUOTED_US_THOUSANDS.search(line)
+        if found:
+            return number, found.group(0)
+        found = _GERMAN_THOUSANDS.search(line)
+        if found and found.group(1) != line.strip():       # a cell beside others
+            return number, found.group(1)
+    numeric = [(number, line.strip()) for number, line in lines if not re.search(r"[A-Za-z]", line)]
+    if (numeric and all(_GERMAN_NUMBER_LINE.fullmatch(line) for _, line in numeric)
+            and len({len(line.rpartition(",")[2]) for _, line in numeric}) == 1       # fixed decimals
+            and any(line.startswith("-") for _, line in numeric)):     # a signal; a time is not negative
+        return next(((number, line) for number, line in numeric if "." in line), None)
+    return None
 
 
 def _is_unit_line(line: list[str], names: list[str]) -> bool:

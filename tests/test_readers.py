@@ -334,6 +334,31 @@ def test_a_stray_word_far_down_an_unused_column_does_not_stop_the_read(tmp_path)
     np.testing.assert_array_equal(rec.signal, [i % 7 for i in range(3000)])
 
 
+GROUPED = [1885.95, -1981.57, 960.61, 157.3, -803.52, -21456.04]
+
+
+def _german(value: float) -> str:
+    return f"{value:,.2f}".replace(",", " ").replace(".", ",").replace(" ", ".")
+
+
+@pytest.mark.parametrize(("lines", "cell"), [
+    ([_german(v) for v in GROUPED], "'1.885,95'"),                                 # one column
+    ([f"0,{i:03d};{_german(v)}" for i, v in enumerate(GROUPED)], "'1.885,95'"),   # time;signal
+    ([f'"{v:,.2f}"' for v in GROUPED], "'\"1,885.95\"'"),                          # quoted US
+    ([f'0.{i:03d},"{v:,.2f}"' for i, v in enumerate(GROUPED)], "'\"1,885.95\"'"),
+])
+def test_numbers_with_thousands_separators_are_refused_naming_one(tmp_path, lines, cell):
+    """They were read as two columns (1.885 and 95: the thousands as the signal), or as text, so
+    that the time column was taken for the signal."""
+    message = refused(write(tmp_path / "t.csv", "\n".join(["accel", *lines]) + "\n"), "thousands separators")
+    assert f"line 2: {cell}" in message
+
+
+def test_a_time_and_a_count_that_look_like_grouped_thousands_are_read_as_two_columns(tmp_path):
+    rec = read_recording(write(tmp_path / "t.csv", "time,count\n0,5\n0.001,6\n0.002,17\n"), column="count")
+    np.testing.assert_array_equal(rec.signal, [5, 6, 17])
+
+
 def test_irregular_time_column_is_refused_unless_fs_is_given(tmp_path):
     t = np.arange(100) / 1000.0
     t[60:] += 0.05                                   # a 50 ms gap before row 60
