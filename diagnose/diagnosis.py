@@ -395,7 +395,7 @@ def _analysis_scale(signal: np.ndarray, fs_hz: float, speed: Speed, geometry: Be
     proposal = None
     if scale <= 1.0:
         proposal = resonance_scale(windows, fs_hz * scale, speed.shaft_hz * scale, geometry,
-                                   window_s, healthy_sk)
+                                   window_s, healthy_sk, highest_hz and highest_hz * scale)
         if proposal is not None:
             to = scale * proposal.scale
             clearer = "" if proposal.stands_out else _clearer(
@@ -404,7 +404,7 @@ def _analysis_scale(signal: np.ndarray, fs_hz: float, speed: Speed, geometry: Be
             if proposal.stands_out or clearer:
                 holds(to)
                 taken = proposal if proposal.stands_out else proposal._replace(
-                    why=f"{proposal.why} and shows the fault lines more clearly {clearer}")
+                    why=f"{proposal.why}, shows the fault lines more clearly {clearer}")
                 return (to, [*notes, scaling_note(taken, proposal.scale, speed.shaft_hz * scale)],
                         windows_of(signal, fs_hz * to, window_s), signal, None)
     holds(scale)

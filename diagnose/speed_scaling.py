@@ -22,9 +22,12 @@ so high above 4.5 kHz that slowing the recording down to bring it in would take 
 below what the windows resolve.
 
 The same scaling serves a recording whose impacts ring only above what the analysis rate
-holds (a 25.6 kHz recording with its bearing resonance at 6 kHz): when its most impulsive band
-up there stands well above every band inside the range and above a sound machine
-(:func:`resonance_scale`), the recording is slowed down until that band fits.
+holds (a 25.6 kHz recording with its bearing resonance at 6 kHz): its most impulsive band up
+there is proposed (:func:`resonance_scale`), and the recording is slowed down until that band
+fits when it stands well above every band inside the range and above a sound machine, or when
+its fault lines stand clearly higher there. Impacts as frequent as their ring is long overlap
+and barely raise the kurtosis, so for a band that does not stand out, as for a band to move
+down, the fault lines decide (:mod:`~ballpass.diagnose.diagnosis`).
 """
 
 from __future__ import annotations
@@ -153,6 +156,7 @@ class ScaleProposal(NamedTuple):
 
 def resonance_scale(windows: NDArray[np.float64], fs_hz: float, shaft_hz: float,
                     geometry: BearingGeometry, window_s: float, healthy_sk: float,
+                    highest_hz: float | None = None,
                     analysis_fs_hz: float = ANALYSIS_FS_HZ) -> ScaleProposal | None:
     """The time scale that would bring impacts ringing above the analysis range into it.
 
@@ -160,7 +164,9 @@ def resonance_scale(windows: NDArray[np.float64], fs_hz: float, shaft_hz: float,
     above the analysis Nyquist frequency. Its most impulsive kurtogram cell there (median over
     up to :data:`RESONANCE_WINDOWS` windows of ``window_s`` seconds, ``windows`` at ``fs_hz``)
     is proposed: the scale that puts the cell's top at :data:`RESONANCE_TOP_SHARE` of the range,
-    as long as the shaft stays above :func:`slowest_shaft_hz`. It *stands out* when it is
+    as long as the shaft stays above :func:`slowest_shaft_hz`, and only below ``highest_hz`` (Hz
+    at ``fs_hz``: what every recording compared holds, as for :func:`band_to_move_down`). It
+    *stands out* when it is
     :data:`RESONANCE_SK_FACTOR` times as impulsive as every cell inside the range and as
     ``healthy_sk`` (a sound machine's); otherwise the fault lines must decide
     (:mod:`~ballpass.diagnose.diagnosis`): impacts as frequent as the ring is long (a fast
@@ -171,16 +177,17 @@ def resonance_scale(windows: NDArray[np.float64], fs_hz: float, shaft_hz: float,
     if fs_hz / 2 <= top_hz / RESONANCE_TOP_SHARE:
         return None
     cells = _impulsive_cells(windows, fs_hz, shaft_hz, geometry, analysis_fs_hz)
-    best, rival, stands_out = _most_impulsive(cells, cells.high_hz > top_hz, cells.high_hz <= top_hz,
-                                              healthy_sk)
+    held_hz = 0.95 * (highest_hz or fs_hz / 2)
+    best, rival, stands_out = _most_impulsive(cells, (cells.high_hz > top_hz) & (cells.high_hz <= held_hz),
+                                              cells.high_hz <= top_hz, healthy_sk)
     if best is None:
         return None
     scale = _exact(RESONANCE_TOP_SHARE * top_hz / cells.high_hz[best], fs_hz, analysis_fs_hz)
     if shaft_hz * scale < slowest_shaft_hz(geometry, window_s):
         return None
-    return ScaleProposal(scale, "the most impulsive band, "
-                         + _impulsiveness_note(cells, best, rival, f"below {top_hz:.0f} Hz")
-                         + f", lies above the {analysis_fs_hz:g} Hz analysis", stands_out)
+    return ScaleProposal(scale, f"the most impulsive band above the {top_hz:.0f} Hz the "
+                         f"{analysis_fs_hz:g} Hz analysis reads, "
+                         + _impulsiveness_note(cells, best, rival, "below it"), stands_out)
 
 
 def scaling_note(proposal: ScaleProposal, scale: float, shaft_hz: float) -> str:
@@ -246,7 +253,7 @@ def band_to_move_down(windows: NDArray[np.float64], fs_hz: float, shaft_hz: floa
     most impulsive, is a candidate: the part of it that fits between the fault lines' band floor
     and :data:`RESONANCE_TOP_SHARE` of the limit, about its most impulsive narrower cell, is the
     :class:`BandShift`, with a note saying how impulsive it is, and whether it stands out as
-    :func:`resonance_scale` asks. ``(None, "", False)`` if there is none. Whether it is moved is
+    :func:`resonance_scale` asks (a flag). ``(None, "", False)`` if there is none. Whether it is moved is
     for the fault lines it shows to decide (:mod:`~ballpass.diagnose.diagnosis`), the more
     strictly if it does not stand out.
     """

@@ -28,13 +28,13 @@ SNIFF_BYTES = 1 << 20
 SNIFF_LINES = 400
 """Non-blank lines of the sniffed block that decide the layout."""
 
-# pandas' default missing-value tokens: read as NaN, then refused with their line number.
-EXACT_WIDTH = 4
-"""Widest table (columns) whose every row's width is checked as it is read (:func:`_parse`)."""
 TAIL_BYTES = 1 << 16
 """Bytes read from a table's end to count the blank lines that close it."""
+EXACT_WIDTH = 4
+"""Widest table (columns) whose every row's width is checked as it is read (:func:`_parse`)."""
 _MISSING_SPLIT = re.compile(r"\s*[,;\t ]\s*")
 """Splits a line into cells under any separator, to tell a row of missing values from a header."""
+# pandas' default missing-value tokens: read as NaN, then refused with their line number.
 _NA_TOKENS = frozenset({"", "#N/A", "#N/A N/A", "#NA", "-1.#IND", "-1.#QNAN", "-NaN", "-nan", "1.#IND",
                         "1.#QNAN", "<NA>", "N/A", "NA", "NULL", "NaN", "None", "n/a", "nan", "null"})
 _INF = re.compile(r"[+-]?inf(inity)?", re.IGNORECASE)
@@ -464,10 +464,12 @@ def _column_index(column: str | int, names: list[str]) -> int | None:
 def _parse(path: Path, layout: _Layout, usecols: list[int], names: list[str], max_samples: int):
     """The used columns of the whole file, float64, finite, at most ``max_samples`` rows.
 
-    In a table of at most :data:`EXACT_WIDTH` columns with no text column, a row with more cells
-    than the table is refused wherever it lies: every column is read, and one more past them,
-    empty in every row of the table's width (pandas, asked for some columns only, would cut such
-    a row to the table's width without a word; a wider table is read so, to save memory)."""
+    In a table of at most :data:`EXACT_WIDTH` columns with no text column, a row with a value
+    past the table's width is refused wherever it lies: every column is read, and one more past
+    them, empty in every row of the table's width (pandas, asked for some columns only, would
+    cut such a row to the table's width without a word; a wider table is read so, to save
+    memory). An extra cell that is empty or a missing-value token (NaN, NA) reads as no cell, and
+    a row short of a column that is not read is not noticed: no value is lost either way."""
     width = len(layout.kinds)
     exact = width <= EXACT_WIDTH and "text" not in layout.kinds
     read = [*range(width + 1)] if exact else usecols
@@ -486,8 +488,10 @@ def _parse(path: Path, layout: _Layout, usecols: list[int], names: list[str], ma
     if exact:
         extra = frame[width].notna().to_numpy()
         if extra.any():
+            row = int(np.argmax(extra))
             raise _locate_problem(path, layout, usecols, names, finite_ok=True) or InputError(
-                f"{path} row {int(np.argmax(extra)) + 1} has more fields than the table; fix or delete it")
+                f"{path} line {_line_of_row(path, layout, row)} has more fields than the table; fix or "
+                "delete that line")
         frame = frame[usecols]
     trailing = _trailing_blank_lines(path, layout.encoding)
     if trailing and len(frame) >= trailing and frame.iloc[-trailing:].isna().all(axis=None):

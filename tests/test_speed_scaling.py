@@ -8,7 +8,7 @@ from fractions import Fraction
 import numpy as np
 import pytest
 from _synthetic import impulse_records
-from scipy.signal import butter, hilbert, sosfiltfilt
+from scipy.signal import butter, hilbert, resample_poly, sosfiltfilt
 
 from ballpass.datasets.sampling import realistic_spec
 from ballpass.diagnose.band_selection import BALL_PASS_HARMONICS_BELOW_BAND
@@ -166,15 +166,31 @@ def test_impacts_ringing_above_the_analysis_barely_more_impulsive_than_noise_are
 
 
 def test_a_sound_machine_recorded_fast_with_a_ring_above_is_not_time_scaled():
-    """White noise with a 6 kHz mode excited by noise, no impacts: the band above is proposed
-    (it is the most impulsive there) but shows no lines, so the recording is read as it is."""
+    """White noise and a 6 kHz mode excited by noise, no impacts: nothing above the analysis
+    range stands out as impulsive, so a band up there is proposed on the lines alone, and it
+    shows none 8 dB clearer; the recording is read as it is (were every proposal taken, it
+    would be time-scaled)."""
     fs_hz = 20_480.0
     noise = np.random.default_rng(4).standard_normal((2, round(4 * fs_hz)))
     mode = butter(2, (5_700.0, 6_300.0), "bandpass", fs=fs_hz, output="sos")
     x = noise[0] + 3 * sosfiltfilt(mode, noise[1])
-    assert resonance_scale(windows_of(x, fs_hz, 1.0), fs_hz, 30.0, GEOMETRY, 1.0, 1.3) is not None
+    proposal = resonance_scale(windows_of(x, fs_hz, 1.0), fs_hz, 30.0, GEOMETRY, 1.0, 1.3)
+    assert proposal is not None and not proposal.stands_out and proposal.scale < 1.0
     result = diagnose_signal(x, fs_hz, GEOMETRY, load_default_model(), rpm=1800.0)
     assert result.time_scale == 1.0 and result.verdict in ("healthy", "uncertain")
+
+
+@pytest.mark.parametrize("snr_db", [-6.0, 6.0])
+def test_a_band_a_slower_baseline_does_not_hold_is_not_brought_in(snr_db):
+    """The recording compared with itself brought to 9 kHz: its 6 kHz ring is not read in one of
+    them only (which gave "outer +17.5 dB since the baseline" where the band stood out)."""
+    fs_hz = 20_480.0
+    x = impulse_records("outer", GEOMETRY, 30.0, fs_hz=fs_hz, duration_s=4.0, resonance_hz=6_000.0,
+                        snr_db=snr_db, seed=1)[0]
+    result = diagnose_signal(x, fs_hz, GEOMETRY, load_default_model(), rpm=1800.0,
+                             baseline=resample_poly(x, 225, 512), baseline_fs_hz=9_000.0)
+    assert result.time_scale == 1.0
+    assert max(abs(db) for db in result.baseline["change_db"].values()) < 0.5
 
 
 def test_a_shaft_just_fast_enough_before_the_scale_is_rounded_is_analysed_unscaled():
