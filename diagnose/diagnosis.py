@@ -425,9 +425,10 @@ analysis (moved, or time-scaled in) than where its recording is read for it to b
 the band stands out as impulsive."""
 LINES_DECIDE_DB = 8.0
 """The same for a band that does not stand out as impulsive, where the lines alone decide. A
-sound bearing's high ball-pass harmonics beat in such a band too: simulated sound machines at
-3600-5400 rpm read up to 6 dB clearer in the band above the analysis range, faults ringing
-only up there (impacts overlapping, 6 dB under the noise) 8-20 dB."""
+sound bearing's high ball-pass harmonics beat in such a band too: of 84 simulated sound
+machines at 3600-5400 rpm, 5 read more than 3 dB clearer in the band above the analysis range,
+4 of them under 6 dB and one 8.6 dB; faults ringing only up there (impacts overlapping, 6 dB
+under the noise) 8-20 dB."""
 
 
 def _clearer(before: list[LineEvidence], ev, lines: list[LineEvidence], stands_out: bool) -> str:

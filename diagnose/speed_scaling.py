@@ -166,9 +166,8 @@ def resonance_scale(windows: NDArray[np.float64], fs_hz: float, shaft_hz: float,
     is proposed: the scale that puts the cell's top at :data:`RESONANCE_TOP_SHARE` of the range,
     as long as the shaft stays above :func:`slowest_shaft_hz`, and only below ``highest_hz`` (Hz
     at ``fs_hz``: what every recording compared holds, as for :func:`band_to_move_down`). It
-    *stands out* when it is
-    :data:`RESONANCE_SK_FACTOR` times as impulsive as every cell inside the range and as
-    ``healthy_sk`` (a sound machine's); otherwise the fault lines must decide
+    *stands out* when it is :data:`RESONANCE_SK_FACTOR` times as impulsive as every cell inside
+    the range and as ``healthy_sk`` (a sound machine's); otherwise the fault lines must decide
     (:mod:`~ballpass.diagnose.diagnosis`): impacts as frequent as the ring is long (a fast
     shaft, many balls, a damped ring) overlap, and their band is barely more impulsive than
     noise though its envelope shows their lines clearly. None if there is nothing to propose.
@@ -253,9 +252,9 @@ def band_to_move_down(windows: NDArray[np.float64], fs_hz: float, shaft_hz: floa
     most impulsive, is a candidate: the part of it that fits between the fault lines' band floor
     and :data:`RESONANCE_TOP_SHARE` of the limit, about its most impulsive narrower cell, is the
     :class:`BandShift`, with a note saying how impulsive it is, and whether it stands out as
-    :func:`resonance_scale` asks (a flag). ``(None, "", False)`` if there is none. Whether it is moved is
-    for the fault lines it shows to decide (:mod:`~ballpass.diagnose.diagnosis`), the more
-    strictly if it does not stand out.
+    :func:`resonance_scale` asks (a flag). ``(None, "", False)`` if there is none. Whether it is
+    moved is for the fault lines it shows to decide (:mod:`~ballpass.diagnose.diagnosis`), the
+    more strictly if it does not stand out.
     """
     limit_hz = analysis_fs_hz / 2 / scale
     top_hz = 0.95 * limit_hz
