@@ -31,10 +31,11 @@ from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
-from scipy.signal import resample_poly
+from scipy.signal import resample_poly, welch
 
 from ..errors import ColumnNotFound, InputError
 from ..simulate.geometry import BearingGeometry
+from ..simulate.kinematics import fault_orders
 from .band_tones import dominant_tones, without_tones
 from .clean_stretch import Spoiled, left_out, overlaps, spoiled_stretches
 from .electrical_lines import line_frequency_of, line_frequency_tones
@@ -262,6 +263,8 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         bearing=geometry.name, evidence=lines, reasons=reasons, warnings=warnings,
         notes=[*(notes or []), *([tracking_note] if tracking_note else []), *scale_note, *span_note,
                *_bandwidth_note(fs_hz, scale, call.fault_type),
+               *_below_band_note(head, fs_hz, ev, 2 * fault_orders(geometry).bpfi * speed.shaft_hz,
+                                 call.fault_type if band_shift is None else ""),
                *_length_note(len(signal) / fs_hz, call.fault_type)],
         baseline=baseline_info, envelope=ev, evidence_read_from=read_from, size_skill=skill, time_scale=scale,
         band_moved_hz=None if band_shift is None else (*band_shift.band_hz, *band_shift.placed_hz),
@@ -489,6 +492,40 @@ def _bandwidth_note(fs_hz: float, scale: float, fault_type: str) -> list[str]:
     return [f"recorded at {fs_hz:g} Hz, so impacts were looked for only below {fs_hz / 2:.0f} Hz "
             f"(the analysis reads up to {ANALYSIS_FS_HZ / 2:.0f} Hz): a fault whose impacts ring "
             "a resonance higher up would not show"]
+
+
+BELOW_BAND_DB = 10.0
+"""How far (dB) a recording's vibration must peak below the band its envelope is read in, over
+its highest level in that band, for a "healthy" call to say what it cannot see there. The peak
+may be a tone: impacts much faster than their ring is wide put a single line of their comb
+under it."""
+PSD_RESOLUTION_HZ = 25.0
+"""Resolution (Hz) of the spectrum :func:`_below_band_note` reads."""
+
+
+def _below_band_note(head: np.ndarray, fs_hz: float, ev, lowest_hz: float, fault_type: str) -> list[str]:
+    """A "healthy" read from a recording (``head`` at ``fs_hz``, Hz) whose vibration spectrum
+    peaks :data:`BELOW_BAND_DB` over the band its envelope was read in (``ev``), somewhere
+    between ``lowest_hz`` (Hz: twice the highest fault frequency, where a ring can still hold
+    separate impacts) and that band: the band must clear the fault lines read and, where the rate
+    allows, a sound bearing's first ball-pass harmonics, so on a fast shaft with many balls it
+    starts above the resonance the impacts may ring (none otherwise)."""
+    if fault_type != "healthy":
+        return []
+    low_hz, high_hz = (float(f) for f in ev.band.band_hz[0])
+    nperseg = min(len(head), round(fs_hz / PSD_RESOLUTION_HZ))
+    freqs, psd = welch(head - head.mean(), fs_hz, nperseg=nperseg)
+    below, inside = (freqs >= lowest_hz) & (freqs < low_hz), (freqs >= low_hz) & (freqs <= high_hz)
+    if not below.any() or not inside.any():
+        return []
+    peak = int(np.flatnonzero(below)[np.argmax(psd[below])])
+    rise_db = 10 * math.log10(psd[peak] / max(float(psd[inside].max()), np.finfo(float).tiny))
+    if rise_db < BELOW_BAND_DB:
+        return []
+    return [f"the vibration peaks at {freqs[peak]:.0f} Hz, {rise_db:.0f} dB over anything in the "
+            f"{low_hz:.0f}-{high_hz:.0f} Hz band read (it must clear the fault lines and, where the rate "
+            "allows, a sound bearing's first ball-pass harmonics): a fault whose impacts ring only down "
+            "there would not show"]
 
 
 def _length_note(duration_s: float, fault_type: str) -> list[str]:

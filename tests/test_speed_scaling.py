@@ -193,6 +193,27 @@ def test_a_band_a_slower_baseline_does_not_hold_is_not_brought_in(snr_db):
     assert max(abs(db) for db in result.baseline["change_db"].values()) < 0.5
 
 
+def test_a_healthy_call_says_when_the_vibration_peaks_below_the_band_read():
+    """A ZA-2115 outer-race fault at 3600 rpm ringing at 2.5 kHz: the band must start above 4.4
+    kHz (the first ten ball-pass harmonics; the lines reach 2.9 kHz), so the fault is not seen
+    (a known limit), and the healthy call says where the vibration peaks. Noise ringing a mode
+    inside the band read gives no such note."""
+    geometry = bearing_by_name("ZA-2115")
+    fs_hz = 20_480.0
+    x = impulse_records("outer", geometry, 60.0, fs_hz=fs_hz, duration_s=4.0, resonance_hz=2_500.0,
+                        snr_db=0.0, seed=1)[0]
+    result = diagnose_signal(x, fs_hz, geometry, load_default_model(), rpm=3600.0)
+    assert result.fault_type == "healthy"
+    note = next(n for n in result.notes if n.startswith("the vibration peaks at"))
+    assert 2_300 < float(note.split()[4]) < 2_700 and "would not show" in note
+    noise = np.random.default_rng(5).standard_normal((2, round(4 * fs_hz)))
+    mode = butter(2, (5_700.0, 6_300.0), "bandpass", fs=fs_hz, output="sos")
+    quiet = diagnose_signal(noise[0] + 3 * sosfiltfilt(mode, noise[1]), fs_hz, geometry, load_default_model(),
+                            rpm=3600.0)
+    assert quiet.fault_type == "healthy"
+    assert not any(n.startswith("the vibration peaks at") for n in quiet.notes)
+
+
 def test_a_shaft_just_fast_enough_before_the_scale_is_rounded_is_analysed_unscaled():
     """The scale is rounded to an exact resampling ratio before it is checked against the slowest
     shaft: a shaft the rounding would take under it is analysed at scale 1, not refused."""
