@@ -485,6 +485,9 @@ def _parse(path: Path, layout: _Layout, usecols: list[int], names: list[str], ma
     except Exception as exc:   # pandas reports bad cells without their line: find it
         raise _locate_problem(path, layout, usecols, names, finite_ok=True) or InputError(
             f"cannot read {path} as a table ({exc}); check that every line holds the same columns") from None
+    if frame.empty:      # a quote left open above the data swallows it (pandas reads no row)
+        raise InputError(f"cannot read {path} as a table: no row of numbers was read from line "
+                         f"{layout.start + 1} on; check for an unclosed quote (\") above it")
     if exact:
         extra = frame[width].notna().to_numpy()
         if extra.any():

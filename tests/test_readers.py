@@ -359,6 +359,11 @@ def test_a_time_and_a_count_that_look_like_grouped_thousands_are_read_as_two_col
     np.testing.assert_array_equal(rec.signal, [5, 6, 17])
 
 
+def test_a_quote_left_open_above_the_numbers_is_refused_not_read_as_no_samples(tmp_path):
+    """Found by the readers' fuzz test: pandas, reading every column, returned no row at all."""
+    refused(write(tmp_path / "q.csv", '"\n0.0'), "unclosed quote")
+
+
 def test_irregular_time_column_is_refused_unless_fs_is_given(tmp_path):
     t = np.arange(100) / 1000.0
     t[60:] += 0.05                                   # a 50 ms gap before row 60
