@@ -162,7 +162,7 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     warnings += [drift] if drift else []
     highest_hz = min(fs_hz, baseline_fs_hz or fs_hz) / 2 if baseline is not None else None
     try:
-        scale, scale_note, windows, signal, band_shift = _analysis_scale(
+        scale, scale_note, windows, signal, band_shift, as_read = _analysis_scale(
             signal, fs_hz, speed, geometry, window_s, model.healthy_peak_sk_, highest_hz)
         if tracking_note:
             spoiled = _found_again(spoiled, signal, fs_hz, speed.shaft_hz)
@@ -178,7 +178,8 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     shift = call_change(call.window_calls, starts_s, len(signal) / fs_hz)   # the calls change part-way
     from_s = shift.at_s if shift and shift.after == call.fault_type else 0.0     # where it is called
     part = signal[round(from_s * fs_hz):]
-    ev, lines = _evidence(part, fs_read, shaft_read, geometry, scale)
+    ev, lines = (as_read if as_read is not None and from_s == 0.0        # read once already
+                 else _evidence(part, fs_read, shaft_read, geometry, scale))
     knocking = looseness_warning(ev)
     warnings += [knocking] if knocking else []
     head = part[:round(EVIDENCE_MAX_S * fs_read)]       # what the evidence is read on
@@ -378,8 +379,19 @@ def _size_estimate(model: BearingDiagnosisModel, features, fault_type: str):
     return float(mid), (float(lo), float(hi)), float(model.size_skill_[fault_type])
 
 
+class _Analysis(NamedTuple):
+    """How a recording is analysed (:func:`_analysis_scale`)."""
+
+    scale: float
+    notes: list[str]                 # why
+    windows: np.ndarray              # the recording's windows at that scale
+    signal: np.ndarray               # the recording as analysed
+    band_shift: BandShift | None     # the band moved, if one was
+    as_read: tuple | None            # its envelope evidence and lines at that scale, if read already
+
+
 def _analysis_scale(signal: np.ndarray, fs_hz: float, speed: Speed, geometry: BearingGeometry,
-                    window_s: float, healthy_sk: float, highest_hz: float | None):
+                    window_s: float, healthy_sk: float, highest_hz: float | None) -> _Analysis:
     """How the recording is analysed (:mod:`~ballpass.diagnose.speed_scaling`): time-scaled for a
     shaft too fast or slow for the model; then, for one not too slow, time-scaled further to
     bring impacts ringing above the analysis range into it, when their band stands out as
@@ -388,38 +400,43 @@ def _analysis_scale(signal: np.ndarray, fs_hz: float, speed: Speed, geometry: Be
     impulsive band above what it reads moved down into it when that shows the fault lines more
     clearly (:func:`_moved_if_clearer`; ``highest_hz``: the highest frequency, Hz, every
     recording compared holds). Refuses a recording that cannot show the fault lines at that scale
-    (:func:`~ballpass.diagnose.speed_scaling.check_recording_holds`). Returns the scale, the notes
-    saying why, the recording's windows at that scale, the recording as analysed and the band
-    moved (or None)."""
+    (:func:`~ballpass.diagnose.speed_scaling.check_recording_holds`). The evidence read of the
+    recording as it is, to weigh a band against, comes back with it when the band was not taken."""
     scale = time_scale(geometry, speed.shaft_hz, fs_hz, window_s)
     holds = partial(check_recording_holds, geometry, speed.shaft_hz, fs_hz, len(signal) / fs_hz, window_s)
     notes = _scaling_note(scale, speed, window_s)
     windows = windows_of(signal, fs_hz * scale, window_s)
-    proposal = None
+    proposal = as_read = None
     if scale <= 1.0:
         proposal = resonance_scale(windows, fs_hz * scale, speed.shaft_hz * scale, geometry,
                                    window_s, healthy_sk, highest_hz and highest_hz * scale)
         if proposal is not None:
             to = scale * proposal.scale
-            clearer = "" if proposal.stands_out else _clearer(
-                _evidence(signal, fs_hz * scale, speed.shaft_hz * scale, geometry, scale)[1],
-                *_evidence(signal, fs_hz * to, speed.shaft_hz * to, geometry, to), stands_out=False)
+            clearer = ""
+            if not proposal.stands_out:
+                as_read = _evidence(signal, fs_hz * scale, speed.shaft_hz * scale, geometry, scale)
+                scaled_in = _evidence(signal, fs_hz * to, speed.shaft_hz * to, geometry, to)
+                clearer = _clearer(as_read[1], *scaled_in, stands_out=False)
             if proposal.stands_out or clearer:
                 holds(to)
                 taken = proposal if proposal.stands_out else proposal._replace(
                     why=f"{proposal.why}, shows the fault lines more clearly {clearer}")
-                return (to, [*notes, scaling_note(taken, proposal.scale, speed.shaft_hz * scale)],
-                        windows_of(signal, fs_hz * to, window_s), signal, None)
+                return _Analysis(to, [*notes, scaling_note(taken, proposal.scale, speed.shaft_hz * scale)],
+                                 windows_of(signal, fs_hz * to, window_s), signal, None, None)
     holds(scale)
     if scale < 1.0 or proposal is not None:     # the band proposed did not show the lines better
-        return scale, notes, windows, signal, None
+        return _Analysis(scale, notes, windows, signal, None, as_read)
     band_shift, why, stands_out = band_to_move_down(windows, fs_hz, speed.shaft_hz, geometry, scale,
                                                     healthy_sk, highest_hz)
+    if band_shift is None:
+        return _Analysis(scale, notes, windows, signal, None, None)
+    as_read = _evidence(signal, fs_hz * scale, speed.shaft_hz * scale, geometry, scale)
     moved, note = _moved_if_clearer(signal, fs_hz, speed.shaft_hz, geometry, scale, band_shift, why,
-                                    stands_out)
+                                    stands_out, as_read[1])
     if moved is None:
-        return scale, notes, windows, signal, None
-    return scale, [*notes, note], windows_of(moved, fs_hz * scale, window_s), moved, band_shift
+        return _Analysis(scale, notes, windows, signal, None, as_read)
+    return _Analysis(scale, [*notes, note], windows_of(moved, fs_hz * scale, window_s), moved, band_shift,
+                     None)
 
 
 MOVED_CLEARER_DB = 3.0
@@ -450,16 +467,14 @@ def _clearer(before: list[LineEvidence], ev, lines: list[LineEvidence], stands_o
 
 
 def _moved_if_clearer(signal: np.ndarray, fs_hz: float, shaft_hz: float, geometry: BearingGeometry,
-                      scale: float, band_shift: BandShift | None, why: str,
-                      stands_out: bool) -> tuple[np.ndarray | None, str]:
+                      scale: float, band_shift: BandShift, why: str, stands_out: bool,
+                      before: list[LineEvidence]) -> tuple[np.ndarray | None, str]:
     """``signal`` with ``band_shift`` applied, and a note, if that shows the fault lines
-    :func:`_clearer` than where it is read (time-scaled by ``scale``; ``stands_out``: whether the
-    band stood out as impulsive). ``(None, "")`` otherwise."""
-    if band_shift is None:
-        return None, ""
+    :func:`_clearer` than ``before`` (the lines where it is read, time-scaled by ``scale``;
+    ``stands_out``: whether the band stood out as impulsive). ``(None, "")`` otherwise."""
     moved = band_shift.apply(signal, fs_hz)
-    clearer = _clearer(_evidence(signal, fs_hz * scale, shaft_hz * scale, geometry, scale)[1],
-                       *_evidence(moved, fs_hz * scale, shaft_hz * scale, geometry, scale), stands_out)
+    clearer = _clearer(before, *_evidence(moved, fs_hz * scale, shaft_hz * scale, geometry, scale),
+                       stands_out)
     if not clearer:
         return None, ""
     return moved, (f"{why}, shows the fault lines more clearly {clearer}: {band_shift.describe()} (its "

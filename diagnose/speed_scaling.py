@@ -140,6 +140,12 @@ def _most_impulsive(cells: _Cells, above: NDArray[np.bool_], inside: NDArray[np.
     return best, rival, bool(cells.sk[best] >= RESONANCE_SK_FACTOR * rival)
 
 
+def _held_hz(highest_hz: float | None, fs_hz: float) -> float:
+    """The top (Hz) of what every recording compared holds: 95 % of ``highest_hz`` (the lowest
+    Nyquist frequency among them), or of the recording's own (``fs_hz``) with none to compare."""
+    return 0.95 * (highest_hz or fs_hz / 2)
+
+
 def _impulsiveness_note(cells: _Cells, best: int, rival: float, where: str) -> str:
     """How impulsive cell ``best`` is, against the ``rival`` spectral kurtosis ``where``."""
     return (f"{cells.low_hz[best]:.0f}-{cells.high_hz[best]:.0f} Hz (spectral kurtosis "
@@ -176,7 +182,7 @@ def resonance_scale(windows: NDArray[np.float64], fs_hz: float, shaft_hz: float,
     if fs_hz / 2 <= top_hz / RESONANCE_TOP_SHARE:
         return None
     cells = _impulsive_cells(windows, fs_hz, shaft_hz, geometry, analysis_fs_hz)
-    held_hz = 0.95 * (highest_hz or fs_hz / 2)
+    held_hz = _held_hz(highest_hz, fs_hz)
     best, rival, stands_out = _most_impulsive(cells, (cells.high_hz > top_hz) & (cells.high_hz <= held_hz),
                                               cells.high_hz <= top_hz, healthy_sk)
     if best is None:
@@ -261,7 +267,7 @@ def band_to_move_down(windows: NDArray[np.float64], fs_hz: float, shaft_hz: floa
     floor_hz = float(band_floor_hz(np.array([top_line_order(geometry) * shaft_hz]),
                                    np.array([fault_orders(geometry).bpfo * shaft_hz]), limit_hz)[0])
     room_hz = RESONANCE_TOP_SHARE * top_hz - floor_hz
-    held_hz = 0.95 * (highest_hz or fs_hz / 2)          # the top of what every recording holds
+    held_hz = _held_hz(highest_hz, fs_hz)
     if room_hz <= 0 or held_hz <= top_hz:               # nothing above to move
         return None, "", False
     cells = _impulsive_cells(windows, fs_hz, shaft_hz, geometry, analysis_fs_hz)
