@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
+
+# The suite runs one pytest worker per core: a worker's OpenMP threads (model fitting) would
+# only contend with the other worker's. Set before scikit-learn loads; the workers inherit it.
+os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 from ballpass.datasets import generate_dataset, load_config
 

@@ -6,9 +6,11 @@ full table. The recordings are never used for training or to set any threshold.
 
 from __future__ import annotations
 
+from functools import cache
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from ballpass.diagnose.diagnosis import diagnose_file
@@ -17,6 +19,9 @@ from ballpass.diagnose.model_store import default_model_path, load_default_model
 from ballpass.diagnose.training import model_feature_columns
 
 MANIFEST = Path(__file__).resolve().parents[2] / "shared" / "data" / "real" / "manifest.csv"
+
+# one worker evaluates each setting once for every test here (each evaluation takes ~30 s)
+pytestmark = pytest.mark.xdist_group("real")
 
 
 def test_shipped_model_loads_and_reads_current_features():
@@ -27,9 +32,15 @@ def test_shipped_model_loads_and_reads_current_features():
     assert model.metadata_["record_duration_s"] > 0
 
 
-def _evaluate(resample_hz=None, rpm_auto=False):
+def _evaluate(resample_hz: float | None, rpm_auto: bool) -> pd.DataFrame:
+    """The per-record table (a copy: tests may change it) of the default model's evaluation."""
     if not MANIFEST.is_file():
         pytest.skip("shared real recordings not available")
+    return _cached_evaluation(resample_hz, rpm_auto).copy()
+
+
+@cache
+def _cached_evaluation(resample_hz: float | None, rpm_auto: bool) -> pd.DataFrame:
     model = load_default_model()
 
     def diagnose(path, *, rpm, **options):
@@ -40,11 +51,11 @@ def _evaluate(resample_hz=None, rpm_auto=False):
 
 @pytest.fixture(scope="module", params=[None, 9000.0], ids=["native", "9kHz"])
 def evaluation(request):
-    return _evaluate(resample_hz=request.param)
+    return _evaluate(request.param, rpm_auto=False)
 
 
 def test_speeds_read_from_the_signal_are_right_or_reported_unreadable():
-    given, auto = _evaluate(), _evaluate(rpm_auto=True)
+    given, auto = _evaluate(None, rpm_auto=False), _evaluate(None, rpm_auto=True)
     cwru = given["file"].str.startswith("cwru")
     np.testing.assert_allclose(auto.loc[cwru, "rpm"], given.loc[cwru, "rpm"], rtol=0.005)
     # a verdict changes only where the speed read is doubted (ambiguous), to "uncertain"
@@ -90,8 +101,6 @@ def test_race_faults_are_never_called_the_wrong_race(evaluation):
 def test_a_baseline_of_the_same_rig_keeps_clear_faults_and_passes_unchanged_machines(tmp_path):
     if not MANIFEST.is_file():
         pytest.skip("shared real recordings not available")
-    import pandas as pd
-
     from ballpass.diagnose.novelty import NOVEL_SHARE
 
     table = pd.read_csv(MANIFEST)
