@@ -483,8 +483,7 @@ def _parse(path: Path, layout: _Layout, usecols: list[int], names: list[str], ma
     try:
         frame = pd.read_csv(path, **options)
     except Exception as exc:   # pandas reports bad cells without their line: find it
-        raise _locate_problem(path, layout, usecols, names, finite_ok=True) or InputError(
-            f"cannot read {path} as a table ({exc}); check that every line holds the same columns") from None
+        frame = _read_before_tab_blanks(path, layout, options, exc, usecols, names)
     if frame.empty:      # a quote left open above the data swallows it (pandas reads no row)
         raise InputError(f"cannot read {path} as a table: no row of numbers was read from line "
                          f"{layout.start + 1} on; check for an unclosed quote (\") above it")
@@ -538,6 +537,46 @@ def _data_lines(path: Path, layout: _Layout) -> Iterator[tuple[int, str]]:
         for number, line in enumerate(f, start=1):
             if number > layout.start and line.strip():
                 yield number, line
+
+
+def _read_before_tab_blanks(path: Path, layout: _Layout, options: dict, failure: Exception,
+                            usecols: list[int], names: list[str]) -> pd.DataFrame:
+    """The table pandas could not read (``failure``) read again without the blank lines that end
+    the file if a tab among their blanks was the cause; otherwise what is wrong, and where."""
+    problem = _locate_problem(path, layout, usecols, names, finite_ok=True)
+    blank = None if problem else _tab_blank_line(path, layout)
+    if blank is not None and not blank[1]:
+        problem = InputError(f"{path} line {blank[0]} is blank (only blanks and tabs) among the samples; "
+                             "delete it")
+    if blank is not None and blank[1]:
+        rows = min(options["nrows"], blank[0] - layout.start - 1)
+        try:
+            return pd.read_csv(path, **{**options, "nrows": rows})
+        except Exception:   # something else is wrong too: said below
+            pass
+    raise problem or InputError(f"cannot read {path} as a table ({failure}); check that every line holds "
+                                "the same columns") from None
+
+
+def _tab_blank_line(path: Path, layout: _Layout) -> tuple[int, bool] | None:
+    """Where blank data lines with a tab among their blanks lie (pandas skips the blanks after a
+    separator, not tabs, and reads a tab as a cell): ``(first such line, False)`` (1-based) if
+    numbers follow it, ``(first line of the blank lines that end the file, True)`` if only blank
+    lines do. None if there is none."""
+    run_start = tab_line = None
+    with open(path, encoding=layout.encoding, errors="replace", newline=None) as f:
+        for number, line in enumerate(f, start=1):
+            if number <= layout.start:
+                continue
+            if line.strip():
+                if tab_line is not None:
+                    return tab_line, False
+                run_start = None
+                continue
+            run_start = run_start or number
+            if tab_line is None and "\t" in line:
+                tab_line = number
+    return None if tab_line is None else (run_start, True)
 
 
 def _field_count_error(path: Path, number: int, width: int, n_fields: int) -> InputError:

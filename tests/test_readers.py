@@ -296,6 +296,18 @@ def test_blank_lines_inside_the_samples_are_refused_and_at_the_end_ignored(tmp_p
         assert read_recording(utf16, fs_hz=1000.0).signal.size == 20000
 
 
+def test_blank_lines_with_tabs_end_a_table_unread_and_inside_it_are_refused_by_line(tmp_path):
+    """Blank lines holding a tab, which pandas reads as a cell after a separator: at the end of
+    the file they are no samples, as blank lines are; among the samples they are refused, named."""
+    samples = RNG.standard_normal((400, 2))
+    rows = [f"{a!r},{b!r}" for a, b in samples.tolist()]
+    end = write(tmp_path / "end.csv", "a,b\n" + "\n".join(rows) + "\n  \n \t\n\t\n")
+    np.testing.assert_array_equal(read_recording(end, fs_hz=1000.0, column="b").signal, samples[:, 1])
+    inside = write(tmp_path / "inside.csv", "a,b\n" + "\n".join(rows[:100]) + "\n\t \n"
+                   + "\n".join(rows[100:]) + "\n")
+    refused(inside, "inside.csv line 102 is blank \\(only blanks and tabs\\) among the samples; delete it")
+
+
 @pytest.mark.parametrize(("text", "line"), [("time,accel\n0,1\n1,2\n2\n3,4\n", 4),
                                             ("time,accel\n0,1\n1\n2,3\n", 3)])
 def test_short_row_names_its_line(tmp_path, text, line):
