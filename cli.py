@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import NamedTuple
 
 from . import __version__
-from .errors import InputError
+from .errors import InputError, SeveralSignals
 from .fileio import check_new_file
 from .jsontext import json_text
 from .simulate.catalogue import ALIASES, CATALOGUE, GEOMETRY_HELP, bearing_by_name, parse_geometry
@@ -464,11 +464,15 @@ def _signal_columns(path: Path, args: argparse.Namespace) -> list[str]:
     """Every signal column or channel of ``path`` (``--column all``), the speed channel's left out."""
     from .diagnose.readers import read_recording
 
-    rec = read_recording(path, fs_hz=args.fs)
+    try:
+        rec = read_recording(path, fs_hz=args.fs)
+        channels = rec.channels or (rec.column,)
+    except SeveralSignals as several:     # a .mat or .tdms file: nothing is read by default
+        channels = several.channels
     speed = args.tacho if args.tacho is not None else args.speed_column
     if speed is not None:                 # named as the file names it, if given by its index
         speed = read_recording(path, fs_hz=args.fs, column=speed).column
-    columns = [c for c in (rec.channels or (rec.column,)) if c != speed]
+    columns = [c for c in channels if c != speed]
     if not columns:
         raise InputError(f"{path} holds no signal column besides the speed channel {speed!r}")
     return columns

@@ -10,3 +10,12 @@ class InputError(ValueError):
 
 class ColumnNotFound(InputError):
     """A ``--column`` the file does not hold (a column, variable or channel)."""
+
+
+class SeveralSignals(InputError):
+    """A file of several signals read without a ``--column``: ``channels`` names each as
+    ``--column`` takes it."""
+
+    def __init__(self, message: str, channels: tuple[str, ...]) -> None:
+        super().__init__(message)
+        self.channels = channels

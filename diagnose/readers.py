@@ -23,7 +23,7 @@ import numpy as np
 import scipy.io
 from scipy.io import wavfile
 
-from ..errors import ColumnNotFound, InputError
+from ..errors import ColumnNotFound, InputError, SeveralSignals
 from .text_tables import FileSignal, listing, looks_like_time, read_text_table
 
 MAX_SAMPLES = 20_000_000
@@ -365,9 +365,14 @@ def _read_mat(path: Path, column: str | int | None, max_samples: int) -> FileSig
                         (time_fs_hz, _TIME_CHANNEL if time_fs_hz else None))
     speed = _mat_scalar(path, entries, load, lambda name: name.lower().endswith("rpm"))
     label = name if np.squeeze(array).ndim == 1 else f"{name}:{index}"
-    channels = tuple(f"{var}:{i}" if count > 1 else var for var, shape in candidates.items()
-                     for count in [_channel_count(shape)] for i in range(count))
-    return FileSignal(signal, label, fs_hz, tuple(notes), channels, speed, fs_origin)
+    return FileSignal(signal, label, fs_hz, tuple(notes), _channel_names(candidates), speed, fs_origin)
+
+
+def _channel_names(candidates: dict[str, tuple[int, ...]]) -> tuple[str, ...]:
+    """Every signal of the variables ``candidates`` (name: shape) as ``--column`` names it: the
+    variable, or ``variable:channel`` for each channel of one holding several."""
+    return tuple(f"{var}:{i}" if count > 1 else var for var, shape in candidates.items()
+                 for count in [_channel_count(shape)] for i in range(count))
 
 
 def _channel_count(shape: tuple[int, ...]) -> int:
@@ -497,7 +502,7 @@ def _read_tdms(path: Path, column: str | int | None, max_samples: int) -> FileSi
     if isinstance(step, numbers.Real) and step > 0:
         fs_hz = 1.0 / float(step)
         notes.append(f"fs {fs_hz:.6g} Hz from the channel's wf_increment")
-    return FileSignal(signal, name, fs_hz, tuple(notes), tuple(candidates),
+    return FileSignal(signal, name, fs_hz, tuple(notes), _channel_names(candidates),
                       fs_origin="the channel's wf_increment" if fs_hz else None)
 
 
@@ -539,7 +544,8 @@ def _choose_variable(path: Path, candidates: dict[str, tuple], column: str | int
         if len(chosen) == 1:
             return chosen[0], None, [f"read {chosen[0]} ({why}) of {listing(list(candidates))}; choose "
                                      "another with --column"]
-    raise InputError(f"{path} holds several signals ({variables}); choose one with --column NAME")
+    raise SeveralSignals(f"{path} holds several signals ({variables}); choose one with --column NAME",
+                         _channel_names(candidates))
 
 
 def _names_part(variable: str, part: str) -> bool:

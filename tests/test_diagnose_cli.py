@@ -302,6 +302,12 @@ def test_column_all_diagnoses_every_channel(tmp_path, small_model_file, capsys):
     assert diagnose_main([str(npy), *argv[1:]]) == 0
     assert [json.loads(line)["source"] for line in capsys.readouterr().out.splitlines()] == [
         f"{npy} [0]", f"{npy} [1]"]
+    mat = tmp_path / "two.mat"       # a MATLAB file of several variables: none is read by default
+    both = np.stack([_signal("healthy", 8), _signal("outer", 7)])
+    scipy.io.savemat(mat, {"de": _signal("outer", 7), "both": both})
+    assert diagnose_main([str(mat), *argv[1:]]) == 0
+    assert [json.loads(line)["source"] for line in capsys.readouterr().out.splitlines()] == [
+        f"{mat} [de]", f"{mat} [both:0]", f"{mat} [both:1]"]
     assert diagnose_main([*argv, "--plot", str(tmp_path / "p.png")]) == 2
     assert "--plot FILE.png takes one recording" in capsys.readouterr().err
     plots = tmp_path / "plots"
