@@ -65,6 +65,7 @@ from .speed_scaling import (
     time_scale,
 )
 from .speed_source import (
+    MAX_RPM,
     Speed,
     SpeedUnreadable,
     baseline_speed_warning,
@@ -691,7 +692,7 @@ def _order_tracked(rec, path: Path, fs_hz: float | None, channel: _SpeedChannel,
         if channel.tacho is not None:
             marks, per_rev = pulse_times(values, rate), channel.pulses_per_rev
         else:
-            marks, per_rev = speed_marks(values, rate), SPEED_MARKS_PER_REV
+            marks, per_rev = speed_marks(values, rate, MAX_RPM), SPEED_MARKS_PER_REV
         return angular_resample(rec.signal, rec.fs_hz, marks, per_rev, shaft_hz=shaft_hz), notes
     except InputError as exc:
         raise InputError(f"{path}: {exc}") from None

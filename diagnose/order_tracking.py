@@ -89,13 +89,18 @@ SPEED_MARKS_PER_REV = 16
 """Angle marks per revolution placed on a speed channel's integral (:func:`speed_marks`)."""
 
 
-def speed_marks(speed_rpm: NDArray[np.float64], fs_hz: float) -> NDArray[np.float64]:
+def speed_marks(speed_rpm: NDArray[np.float64], fs_hz: float, highest_rpm: float) -> NDArray[np.float64]:
     """Times (s) at which the shaft has turned ``k / SPEED_MARKS_PER_REV`` revolutions, from an
-    analog speed channel in rpm (its trapezoidal integral): the pulses of a virtual tacho."""
+    analog speed channel in rpm (its trapezoidal integral): the pulses of a virtual tacho. A
+    channel above ``highest_rpm`` (not a speed in rpm, or not a speed) is refused before its
+    marks are counted out."""
     speed_hz = np.asarray(speed_rpm, dtype=np.float64) / 60.0
     if not np.all(speed_hz > 0):
         raise InputError(f"the speed channel falls to {speed_hz.min() * 60:.4g} rpm; order tracking "
                          "needs a speed in rpm that stays above 0 (check --speed-column and its unit)")
+    if speed_hz.max() * 60 > highest_rpm:
+        raise InputError(f"the speed channel reaches {speed_hz.max() * 60:.4g} rpm, above a plausible "
+                         f"{highest_rpm:g} rpm; check --speed-column and its unit (rpm)")
     revolutions = np.concatenate([[0.0], np.cumsum(speed_hz[1:] + speed_hz[:-1]) / (2 * fs_hz)])
     marks = np.arange(1, int(revolutions[-1] * SPEED_MARKS_PER_REV) + 1) / SPEED_MARKS_PER_REV
     return np.interp(marks, revolutions, np.arange(speed_hz.size) / fs_hz)

@@ -213,11 +213,14 @@ def test_speed_marks_integrate_a_speed_channel():
     revs = ramp_revolutions(3.0, 10.0, 30.0)
     t = np.arange(revs.size) / FS
     rpm = 60.0 * (10.0 + (30.0 - 10.0) / 3.0 * t)
-    marks = speed_marks(rpm, FS)
+    marks = speed_marks(rpm, FS, 100_000.0)
     exact = edge_times(3.0, 10.0, 30.0, SPEED_MARKS_PER_REV)
     np.testing.assert_allclose(marks[: exact.size], exact, atol=0.5 / FS)
     with pytest.raises(InputError, match="falls to 0 rpm"):
-        speed_marks(np.r_[rpm[:100], 0.0], FS)
+        speed_marks(np.r_[rpm[:100], 0.0], FS, 100_000.0)
+    # not a speed in rpm (a channel of 1e9 would need 8 GB of marks): refused before they are counted
+    with pytest.raises(InputError, match=r"reaches 1e\+09 rpm, above a plausible 100000 rpm"):
+        speed_marks(np.r_[rpm[:100], 1e9], FS, 100_000.0)
 
 
 @pytest.mark.xdist_group("model")
