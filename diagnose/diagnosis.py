@@ -154,8 +154,12 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     check_races_apart(geometry, FeatureOptions().slip_tolerance)
     warnings = check_signal(signal, fs_hz, min_duration_s=min(window_s, 0.5))
     signal, spoiled = _spoiled_left_out(signal, fs_hz, rpm, min(window_s, 0.5))
-    warnings += [spoiled.warning] if spoiled.warning else []
     speed = resolve_speed(signal, fs_hz, rpm, speed_source, speed_range_hz, geometry)
+    if rpm == "auto" and not spoiled.stretches:    # looked for in turns of the slowest shaft searched
+        signal, spoiled = _spoiled_left_out(signal, fs_hz, speed.shaft_hz * 60.0, min(window_s, 0.5))
+        if spoiled.stretches:                      # the estimate was made through them: again
+            speed = resolve_speed(signal, fs_hz, rpm, speed_source, speed_range_hz, geometry)
+    warnings += [spoiled.warning] if spoiled.warning else []
     tracking_note = None
     if follow_speed and speed_range_hz is None:
         signal, speed, tracking_note = follow_speed_changes(signal, fs_hz, speed)

@@ -624,6 +624,24 @@ def test_a_step_or_dropout_is_left_out_and_the_rest_diagnosed(small_model):
         assert starts[0] < 1.0 and starts[-1] > 4.0           # windows on both sides are read
 
 
+def test_a_spike_in_a_short_recording_is_left_out_when_the_speed_is_estimated_too(small_model):
+    """A 4 s recording holds too few blocks of the slowest shaft ``--rpm auto`` searches (5 Hz) to
+    find a burst in, so a spike 10000 times the rms was kept, flattened the spectrum ("white
+    noise") and the lines; it is looked for again in turns of the speed estimated, left out as
+    with the speed given, and the speed estimated again without it."""
+    model, _ = small_model
+    geometry = bearing_by_name("6205")
+    signal, fs = _record("outer", seed=21, duration=4.0)
+    signal[round(1.6 * fs)] = 1e4 * np.std(signal)
+    given = diagnose_signal(signal, fs, geometry, model, rpm=1797.0)
+    auto = diagnose_signal(signal, fs, geometry, model, rpm="auto")
+    for result in (given, auto):
+        assert any("a burst" in w and "left out of the analysis" in w for w in result.warnings)
+        assert not any("white noise" in w for w in result.warnings)
+        assert next(e for e in result.evidence if e.family == "outer").prominence_db > 10.0
+    assert auto.shaft_hz == pytest.approx(1797.0 / 60.0, rel=0.01)
+
+
 def test_a_loud_part_left_out_leaves_no_sound_machine(small_model):
     """Half a second of a fault 25 dB louder than the sound machine around it is left out as a
     burst, but it may be the fault itself: the rest cannot call the machine healthy."""
