@@ -117,10 +117,10 @@ def _check_length(n_samples: int, fs_hz: float, min_duration_s: float | None,
     """Refuse a record shorter than the analysis needs."""
     needed = max(2, min_samples or 0, math.ceil((min_duration_s or 0.0) * fs_hz))
     if n_samples < needed:
+        count = needed if needed < 1e9 else f"{needed:.3g}"      # not 300 digits for a rate of 1e300 Hz
         raise InputError(f"the record is too short: {n_samples} sample{'' if n_samples == 1 else 's'} "
-                         f"({n_samples / fs_hz:.3g} s at "
-                         f"{fs_hz:g} Hz), the analysis needs at least {needed} ({needed / fs_hz:.3g} s); "
-                         "record longer")
+                         f"({n_samples / fs_hz:.3g} s at {fs_hz:g} Hz), the analysis needs at least {count} "
+                         f"({needed / fs_hz:.3g} s); record longer")
 
 
 CLIPPED = "the signal looks clipped"
