@@ -686,7 +686,11 @@ def _order_tracked(rec, path: Path, fs_hz: float | None, channel: _SpeedChannel,
                    shaft_hz: float | None = None) -> tuple[TrackedSignal, list[str]]:
     """``rec`` resampled to uniform shaft angle with the file's tacho or speed ``channel``, and
     a note if that channel was sampled at another rate (taken to span the same time)."""
-    values = read_recording(path, fs_hz=fs_hz, column=channel.column).signal
+    speed_rec = read_recording(path, fs_hz=fs_hz, column=channel.column)
+    if speed_rec.column == rec.column:
+        raise InputError(f"{path}: the speed channel and --column name the same signal ({rec.column!r}); "
+                         "give --column the accelerometer's channel")
+    values = speed_rec.signal
     rate, notes = rec.fs_hz, []
     if values.size != rec.signal.size:     # e.g. Paderborn: speed at 4 kHz beside 64 kHz vibration
         rate = rec.fs_hz * values.size / rec.signal.size

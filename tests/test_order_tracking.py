@@ -209,6 +209,12 @@ def test_a_missing_tacho_column_names_the_file(ramp_csv, capsys):
     assert str(ramp_csv) in err and "no column 'rpm'" in err and "Traceback" not in err
 
 
+def test_the_speed_channel_is_not_diagnosed_as_the_accelerometer(ramp_csv, capsys):
+    assert diagnose_main([str(ramp_csv), "--bearing", "6205", "--column", "tacho", "--tacho", "tacho"]) == 2
+    err = capsys.readouterr().err
+    assert "the speed channel and --column name the same signal" in err and "Traceback" not in err
+
+
 def test_speed_marks_integrate_a_speed_channel():
     revs = ramp_revolutions(3.0, 10.0, 30.0)
     t = np.arange(revs.size) / FS
