@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
@@ -421,7 +422,9 @@ def _analysis_scale(signal: np.ndarray, fs_hz: float, speed: Speed, geometry: Be
             if not proposal.stands_out:
                 as_read = _evidence(signal, fs_hz * scale, speed.shaft_hz * scale, geometry, scale)
                 scaled_in = _evidence(signal, fs_hz * to, speed.shaft_hz * to, geometry, to)
-                clearer = _clearer(as_read[1], *scaled_in, stands_out=False)
+                band_hz = tuple(scaled_in[0].band.band_hz[0])
+                clearer = _clearer(as_read[1], *scaled_in, stands_out=False,
+                                   tones_in_band=partial(_line_tones_in, signal, fs_hz, band_hz))
             if proposal.stands_out or clearer:
                 holds(to)
                 taken = proposal if proposal.stands_out else proposal._replace(
@@ -456,19 +459,29 @@ machines at 3600-5400 rpm, 5 read more than 3 dB clearer in the band above the a
 under the noise) 8-20 dB."""
 
 
-def _clearer(before: list[LineEvidence], ev, lines: list[LineEvidence], stands_out: bool) -> str:
+def _clearer(before: list[LineEvidence], ev, lines: list[LineEvidence], stands_out: bool,
+             tones_in_band: Callable[[], bool]) -> str:
     """How much clearer the fault lines (``ev``, ``lines``) read another way stand than
     ``before``, as a note's words, if their clearest family stands :data:`MOVED_CLEARER_DB`
-    higher (:data:`LINES_DECIDE_DB` if the band read does not ``stand_out`` as impulsive) and
-    not on the line frequency (or twice it): an impulsive band of random spikes shows no lines,
-    and pulses locked to the mains ring a band as readily as impacts do. "" otherwise."""
+    higher (:data:`LINES_DECIDE_DB` if the band read does not ``stand_out`` as impulsive), and
+    not on the line frequency (or twice it) where the band holds that frequency's harmonics as
+    tones (``tones_in_band``): an impulsive band of random spikes shows no lines, and pulses
+    locked to the mains ring a band as readily as impacts do, but strictly periodically, so
+    their harmonics stand in it as tones; a fault's impacts, slipping, leave none. "" otherwise."""
     fault, clearer = _clearest_lines(lines)
     was = _clearest_lines(before)[1]
     margin = MOVED_CLEARER_DB if stands_out else LINES_DECIDE_DB
     if (not math.isfinite(clearer) or clearer < was + margin
-            or line_frequency_of(ev.found_hz[FAMILY_OF_FAULT[fault]]) is not None):
+            or (line_frequency_of(ev.found_hz[FAMILY_OF_FAULT[fault]]) is not None and tones_in_band())):
         return ""
     return f"({fault} {clearer:+.1f} dB, against {was:+.1f} dB where the recording is read)"
+
+
+def _line_tones_in(signal: np.ndarray, fs_hz: float, band_hz: tuple[float, float]) -> bool:
+    """Whether ``band_hz`` (Hz) of ``signal`` (at ``fs_hz``, the part the evidence is read on) holds
+    the harmonics of a line frequency as tones
+    (:func:`~ballpass.diagnose.electrical_lines.line_frequency_tones`)."""
+    return line_frequency_tones(signal[:round(EVIDENCE_MAX_S * fs_hz)], fs_hz, band_hz) is not None
 
 
 def _moved_if_clearer(signal: np.ndarray, fs_hz: float, shaft_hz: float, geometry: BearingGeometry,
@@ -479,7 +492,7 @@ def _moved_if_clearer(signal: np.ndarray, fs_hz: float, shaft_hz: float, geometr
     ``stands_out``: whether the band stood out as impulsive). ``(None, "")`` otherwise."""
     moved = band_shift.apply(signal, fs_hz)
     clearer = _clearer(before, *_evidence(moved, fs_hz * scale, shaft_hz * scale, geometry, scale),
-                       stands_out)
+                       stands_out, partial(_line_tones_in, signal, fs_hz, band_shift.band_hz))
     if not clearer:
         return None, ""
     return moved, (f"{why}, shows the fault lines more clearly {clearer}: {band_shift.describe()} (its "

@@ -320,6 +320,25 @@ def test_pulses_locked_to_the_line_frequency_ringing_above_are_not_moved_in():
     assert result.verdict == "healthy"
 
 
+@pytest.mark.parametrize(("bpfi_hz", "moved"), [(120.3, False), (60.2, True)])
+def test_a_fault_on_the_line_frequency_ringing_above_is_brought_in_when_its_band_holds_no_line_tones(
+        bpfi_hz, moved):
+    """A 6203 inner-race fault whose BPFI sits on (twice) the 60 Hz line frequency, ringing only at
+    8 kHz 6 dB under the noise, recorded at 25.6 kHz (an independent generator): its band above
+    the analysis range shows the lines clearly, but was refused as pulses locked to the mains and
+    the fault called HEALTHY (p 0.98). The impacts slip, so no harmonic of the line frequency
+    stands as a tone in that band, and it is brought in: time-scaled (1459 rpm) or, for a shaft
+    too slow to be slowed further (730 rpm), moved down."""
+    geometry = bearing_by_name("6203")
+    shaft_hz = bpfi_hz / fault_orders(geometry).bpfi
+    x = impulse_records("inner", geometry, shaft_hz, fs_hz=25_600.0, duration_s=8.0, resonance_hz=8_000.0,
+                        snr_db=-6.0, seed=1)[0]
+    result = diagnose_signal(x, 25_600.0, geometry, load_default_model(), rpm=shaft_hz * 60)
+    assert result.verdict == "inner", result.to_text()
+    assert (result.band_moved_hz is not None) == moved and (result.time_scale < 1.0) != moved
+    assert any("shows the fault lines more clearly" in note for note in result.notes)
+
+
 def test_random_spikes_ringing_above_do_not_displace_a_fault_read_below():
     """A 6205 outer-race fault at 120 rpm ringing at 656 Hz (inside the 1.1 kHz read) with about
     3 random electrical spikes a second ringing at 2.2 kHz: the spikes' band is the more
