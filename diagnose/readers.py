@@ -437,14 +437,19 @@ def _hdf5_mat(path: Path):
         raise InputError(f"{path} is a MATLAB v7.3 (HDF5) file; re-save it in MATLAB with save(file, '-v7'), "
                          "export the signal to CSV, or pip install h5py") from None
 
+    where: dict[str, str] = {}          # variable name (a.b) -> the dataset's path in the file
+
     def load(path: Path, name: str) -> np.ndarray:
         with h5py.File(path, "r") as f:
-            return np.asarray(f[name.replace(".", "/")])
+            return np.asarray(f[where[name]])
 
     entries = []
 
     def visit(name: str, item) -> None:
-        if isinstance(item, h5py.Dataset) and not name.startswith("#"):
+        # an empty dataset has no shape; MATLAB writes [] as its dimensions, marked MATLAB_empty
+        if (isinstance(item, h5py.Dataset) and not name.startswith("#") and item.shape is not None
+                and not item.attrs.get("MATLAB_empty", 0)):
+            where[name.replace("/", ".")] = name
             entries.append((name.replace("/", "."), item.shape, _h5_class(item)))
 
     try:

@@ -724,6 +724,15 @@ def test_mat_v73_read_with_h5py_when_installed(tmp_path):
     rec = read_recording(path)
     np.testing.assert_array_equal(rec.signal, x)
     assert rec.column == "bearing.gs" and rec.fs_hz == 48828
+    with h5py.File(path, "r+") as f:    # empty variables are no signals; a group's name may hold a "."
+        del f["bearing"]
+        f["my.data/acc"] = x[None, :]
+        f["note"] = np.zeros(2, dtype=np.uint64)          # MATLAB's [] : its dimensions, marked empty
+        f["note"].attrs["MATLAB_empty"] = np.uint8(1)
+        f.create_dataset("nothing", data=h5py.Empty("f8"))
+    rec = read_recording(path)
+    np.testing.assert_array_equal(rec.signal, x)
+    assert rec.column == "my.data.acc"
 
 
 # ----------------------------------------------------------------------------- NI TDMS
