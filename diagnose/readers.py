@@ -477,15 +477,17 @@ def _read_tdms(path: Path, column: str | int | None, max_samples: int) -> FileSi
     except ImportError:
         raise InputError(f"{path} is a TDMS file; pip install npTDMS to read it, or export the "
                          "signal to CSV") from None
-    logging.getLogger("nptdms").setLevel(logging.ERROR)   # its warnings are told as InputError
-    try:
-        tdms = TdmsFile.read_metadata(path)
-        channels = {f"{group.name}/{channel.name}": channel
-                    for group in tdms.groups() for channel in group.channels()}
-    except Exception as exc:
-        channels, problem = {}, str(exc)
-    else:
-        problem = "no channels: empty or cut short"
+    with _nptdms_messages() as told:
+        try:
+            tdms = TdmsFile.read_metadata(path)
+            channels = {f"{group.name}/{channel.name}": channel
+                        for group in tdms.groups() for channel in group.channels()}
+            names = {f"{group.name}/{channel.name}": (group.name, channel.name)      # either may hold "/"
+                     for group in tdms.groups() for channel in group.channels()}
+        except Exception as exc:
+            channels, problem = {}, str(exc)
+        else:
+            problem = "no channels: empty or cut short"
     if not channels:
         raise InputError(f"cannot read {path} as a TDMS file ({problem}); export it again from the "
                          "acquisition software")
@@ -495,13 +497,17 @@ def _read_tdms(path: Path, column: str | int | None, max_samples: int) -> FileSi
     if candidates[name][0] > max_samples:
         raise InputError(f"{path}: {name} holds {candidates[name][0]} samples, above the limit of "
                          f"{max_samples}; cut a shorter record")
-    group, _, channel = name.partition("/")
-    try:
-        with TdmsFile.open(path) as opened:
-            signal = np.asarray(opened[group][channel][:], dtype=np.float64)
-    except Exception as exc:
-        raise InputError(f"cannot read the channel {name} of {path} ({exc}); export it again") from None
+    group, channel = names[name]
+    with _nptdms_messages() as read_told:
+        try:
+            with TdmsFile.open(path) as opened:
+                signal = np.asarray(opened[group][channel][:], dtype=np.float64)
+        except Exception as exc:
+            raise InputError(f"cannot read the channel {name} of {path} ({exc}); export it again") from None
     _refuse_nonfinite(path, signal)
+    if told or read_told:     # e.g. a copy cut short: its last segment holds less than it says
+        notes.append(f"npTDMS: {(told or read_told)[0].rstrip('.')} (a truncated copy?); read "
+                     f"{signal.size} samples")
     step = channels[name].properties.get("wf_increment")
     fs_hz = None
     if isinstance(step, numbers.Real) and step > 0:
@@ -509,6 +515,40 @@ def _read_tdms(path: Path, column: str | int | None, max_samples: int) -> FileSi
         notes.append(f"fs {fs_hz:.6g} Hz from the channel's wf_increment")
     return FileSignal(signal, name, fs_hz, tuple(notes), _channel_names(candidates),
                       fs_origin="the channel's wf_increment" if fs_hz else None)
+
+
+class _nptdms_messages:
+    """Collects what npTDMS logs (its warnings, e.g. of a file cut short) as a list of messages,
+    instead of letting its own console handler (on each of its modules' loggers) print them."""
+
+    def __enter__(self) -> list[str]:
+        from nptdms import log
+
+        self.messages: list[str] = []
+        self.logger = logging.getLogger("nptdms")       # its modules' loggers propagate to it
+        self.handler = _Collect(self.messages)
+        self.console = getattr(getattr(log, "log_manager", None), "console_handler", logging.NullHandler())
+        self.saved = (self.logger.propagate, self.console.level)
+        self.logger.addHandler(self.handler)
+        self.logger.propagate = False
+        self.console.setLevel(logging.CRITICAL + 1)
+        return self.messages
+
+    def __exit__(self, *exc) -> None:
+        self.logger.removeHandler(self.handler)
+        self.logger.propagate, level = self.saved
+        self.console.setLevel(level)
+
+
+class _Collect(logging.Handler):
+    """A logging handler that keeps each message (WARNING and above) in a list."""
+
+    def __init__(self, messages: list[str]) -> None:
+        super().__init__(logging.WARNING)
+        self.messages = messages
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.messages.append(record.getMessage())
 
 
 def _tdms_class(channel) -> str:

@@ -757,3 +757,22 @@ def test_tdms_channels_by_group_and_name_with_the_rate_of_the_channel(tmp_path):
     assert read_recording(tmp_path / "named.csv").format == "tdms"
     (tmp_path / "cut.tdms").write_bytes(path.read_bytes()[:40])
     refused(tmp_path / "cut.tdms", "cannot read .* as a TDMS file")
+
+
+def test_tdms_cut_short_is_read_with_a_note_and_names_holding_a_slash_are_read(tmp_path, capfd):
+    nptdms = pytest.importorskip("nptdms")
+    accel = RNG.standard_normal(4000)
+    path = tmp_path / "run.tdms"
+    with nptdms.TdmsWriter(path) as writer:
+        writer.write_segment([nptdms.ChannelObject("rig/1", "acc/x", accel,
+                                                   properties={"wf_increment": 1e-4})])
+    rec = read_recording(path)
+    assert rec.column == "rig/1/acc/x"
+    np.testing.assert_array_equal(rec.signal, accel)
+    cut = tmp_path / "cut.tdms"
+    cut.write_bytes(path.read_bytes()[:-8000])          # the last 1000 samples lost
+    rec = read_recording(cut)
+    np.testing.assert_array_equal(rec.signal, accel[:rec.signal.size])
+    assert rec.signal.size < accel.size
+    assert any("npTDMS: " in note and "truncated" in note for note in rec.notes), rec.notes
+    assert capfd.readouterr().err == ""                 # npTDMS's own log lines do not reach the console
