@@ -113,10 +113,10 @@ def _add_command(sub, name: str) -> argparse.ArgumentParser:
 def add_bearing_options(parser: argparse.ArgumentParser, default: str | None = "6205") -> None:
     """``--bearing NAME`` or ``--geometry balls=..,d=..,D=..,angle=..``."""
     group = parser.add_mutually_exclusive_group()
-    group.add_argument("--bearing", default=None,
+    group.add_argument("--bearing", type=given_text, default=None,
                        help=f"catalogue bearing ({', '.join(CATALOGUE)}) or test rig ({', '.join(ALIASES)})"
                             + (f"; default {default}" if default else ""))
-    group.add_argument("--geometry", default=None, help=f"any geometry: {GEOMETRY_HELP}")
+    group.add_argument("--geometry", type=given_text, default=None, help=f"any geometry: {GEOMETRY_HELP}")
     parser.set_defaults(default_bearing=default)
 
 
@@ -128,6 +128,18 @@ def bearing_from_args(args: argparse.Namespace) -> BearingGeometry:
     if name is None:
         raise InputError("give the bearing with --bearing NAME or --geometry " + GEOMETRY_HELP)
     return bearing_by_name(name)
+
+
+def given_text(text: str) -> str:
+    """argparse type: a value that is not empty (an empty one would pass for no option at all)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("is empty; give a value or leave the option out")
+    return text
+
+
+def given_path(text: str) -> Path:
+    """argparse type: a path that is not empty (``Path("")`` is the current folder)."""
+    return Path(given_text(text))
 
 
 def positive_float(text: str) -> float:
@@ -270,8 +282,8 @@ def _add_simulate(sub) -> None:
                    help="record length after the start-up transient, s (default 1)")
     p.add_argument("--seed", type=seed_value, default=0, help="seed of the initial cage phase")
     p.add_argument("--engine", choices=["auto", "numba", "numpy", "solve_ivp"], default="auto")
-    p.add_argument("--out", type=Path, required=True, help="file to write: .csv/.txt, .npy or .wav")
-    p.add_argument("--plot", type=Path, default=None, help="also write a PNG of the signal")
+    p.add_argument("--out", type=given_path, required=True, help="file to write: .csv/.txt, .npy or .wav")
+    p.add_argument("--plot", type=given_path, default=None, help="also write a PNG of the signal")
     p.add_argument("--force", action="store_true", help="overwrite existing files")
     p.set_defaults(func=_cmd_simulate)
 
@@ -497,9 +509,9 @@ def _add_diagnose(sub) -> None:
     add_bearing_options(p, default=None)
     p.add_argument("--column", default=None,
                    help="column name or 0-based index to read; 'all': every signal column or channel")
-    p.add_argument("--model", type=Path, default=None,
+    p.add_argument("--model", type=given_path, default=None,
                    help="a .skops model from `ballpass train` (default: the shipped model)")
-    p.add_argument("--baseline", type=Path, default=None,
+    p.add_argument("--baseline", type=given_path, default=None,
                    help="a recording of the same machine in good condition")
     p.add_argument("--baseline-fs", type=positive_float, default=None, metavar="HZ",
                    help="the baseline's sampling rate, if it differs from --fs and the file "
@@ -513,7 +525,7 @@ def _add_diagnose(sub) -> None:
                         help="one line per file: verdict, line levels, window agreement, warnings")
     p.add_argument("--jobs", type=worker_count, default=1,
                    help="recordings diagnosed at once, their output in the order given (-1: all cores)")
-    p.add_argument("--plot", type=Path, default=None,
+    p.add_argument("--plot", type=given_path, default=None,
                    help="PNG of the envelope spectrum with the fault harmonics marked; an existing "
                         "folder: one PNG per recording in it, named after the file")
     p.add_argument("--force", action="store_true", help="overwrite the --plot file(s)")
@@ -547,10 +559,10 @@ def _cmd_train(args: argparse.Namespace) -> int:
 
 def _add_train(sub) -> None:
     p = _add_command(sub, "train")
-    p.add_argument("--data", type=Path, default=None, help="a folder from `ballpass generate`")
+    p.add_argument("--data", type=given_path, default=None, help="a folder from `ballpass generate`")
     p.add_argument("--default", action="store_true",
                    help="regenerate the default training set and rebuild the shipped model")
-    p.add_argument("--out", type=Path, default=None, help="model file to write (.skops)")
+    p.add_argument("--out", type=given_path, default=None, help="model file to write (.skops)")
     p.add_argument("--jobs", type=worker_count, default=1, help="parallel workers for the features")
     p.add_argument("--force", action="store_true", help="overwrite an existing model file")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
@@ -582,7 +594,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
 
 def _add_evaluate(sub) -> None:
     p = _add_command(sub, "evaluate")
-    p.add_argument("--manifest", type=Path, required=True,
+    p.add_argument("--manifest", type=given_path, required=True,
                    help="CSV with file, fs_hz, rpm, fault and the geometry columns (or "
                         "bearing); optional size_mm, column, baseline, baseline_fs_hz")
     p.add_argument("--resample", type=positive_float, default=None, metavar="HZ",
@@ -590,7 +602,7 @@ def _add_evaluate(sub) -> None:
     p.add_argument("--rpm-auto", action="store_true",
                    help="read every shaft speed from the signal (as diagnose --rpm auto), not "
                         "from the manifest")
-    p.add_argument("--model", type=Path, default=None, help="a .skops model (default: shipped)")
+    p.add_argument("--model", type=given_path, default=None, help="a .skops model (default: shipped)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.add_argument("--jobs", type=worker_count, default=1,
                    help="recordings diagnosed at once (-1: all cores)")
@@ -617,9 +629,9 @@ def _cmd_generate(args: argparse.Namespace) -> int:
 
 def _add_generate(sub) -> None:
     p = _add_command(sub, "generate")
-    p.add_argument("--config", type=Path, default=None,
+    p.add_argument("--config", type=given_path, default=None,
                    help="TOML file of ranges/grid/classes over the defaults (datasets/default.toml)")
-    p.add_argument("--out", type=Path, required=True,
+    p.add_argument("--out", type=given_path, required=True,
                    help="output folder (resumed if it holds the same configuration)")
     p.add_argument("--n", type=int, default=None, help="number of records (random sampling)")
     p.add_argument("--seed", type=seed_value, default=None, help="global seed (default 0)")
@@ -660,8 +672,8 @@ def _cmd_benchmark(args: argparse.Namespace) -> int:
 
 def _add_benchmark(sub) -> None:
     p = _add_command(sub, "benchmark")
-    p.add_argument("--data", type=Path, required=True, help="dataset folder (from ballpass generate)")
-    p.add_argument("--out", type=Path, required=True, help="report folder (new or empty)")
+    p.add_argument("--data", type=given_path, required=True, help="dataset folder (from ballpass generate)")
+    p.add_argument("--out", type=given_path, required=True, help="report folder (new or empty)")
     p.add_argument("--jobs", type=worker_count, default=1, help="processes for the features (-1: all cores)")
     p.add_argument("--folds", type=int, default=5, help="cross-validation folds, grouped by condition")
     p.add_argument("--bins", type=int, default=6, help="bins per condition variable (SNR, size, ...)")

@@ -41,6 +41,8 @@ def test_frequencies_custom_geometry_equals_catalogue(capsys):
     (["simulate", "--fault", "none", "--rub", "1:0", "--out", "x.csv"], "rub_order"),
     (["nonsense"], "invalid choice"),
     (["diagnose", "x.csv", "--bogus"], "ballpass diagnose: unrecognized arguments: --bogus"),
+    (["diagnose", "x.csv", "--bearing", ""], "argument --bearing: is empty"),   # not: no --bearing
+    (["diagnose", "x.csv", "--plot", " "], "argument --plot: is empty"),        # not: the current folder
     (["simulate", "--model", "impulse", "--fs", "100", "--out", "x.csv"], "--fs 100 Hz is too low"),
     (["simulate", "--bearing", "6205", "--fault", "ball", "--size", "20", "--out", "x.csv"],
      "not shorter than the ball's diameter, 7.94 mm"),
