@@ -434,13 +434,14 @@ def _diagnosis_tasks(path: Path, args: argparse.Namespace, given: BearingGeometr
     bearing ``given`` or else the one its sidecar JSON names; InputError for what can be refused
     without reading the file."""
     from .diagnose.diagnosis import geometry_from_metadata, sidecar_metadata, sidecar_number
+    from .diagnose.readers import missing_file
 
     meta = sidecar_metadata(path)
     geometry = given or geometry_from_metadata(meta)
     written_hz = sidecar_number(meta, "shaft_hz")
     rpm = args.rpm if args.rpm is not None else (written_hz * 60 if written_hz is not None else None)
     if not path.exists():
-        raise InputError(f"{path} does not exist; check the file name and folder")
+        raise missing_file(path)
     if geometry is None:
         raise InputError(f"{path}: give the bearing with --bearing NAME or --geometry {GEOMETRY_HELP}")
     columns = _signal_columns(path, args) if every_column else [args.column]

@@ -151,10 +151,7 @@ def _head(path: Path) -> bytes:
             with open(path, "rb") as f:
                 return f.read(512)
     except FileNotFoundError:
-        if str(path) == "-":
-            raise InputError("- (standard input) is not read; save the recording to a file and give its "
-                             "name") from None
-        raise InputError(f"{path} does not exist; check the file name and folder") from None
+        raise missing_file(path) from None
     except (OSError, ValueError) as exc:   # permissions, a NUL in the name, a name too long...
         reason = getattr(exc, "strerror", None) or str(exc)
         raise InputError(f"cannot open {path} ({reason}); check the path and its permissions") from None
@@ -163,6 +160,13 @@ def _head(path: Path) -> bytes:
     if not stat.S_ISREG(info.st_mode):
         raise InputError(f"{path} is not a regular file (a device or pipe); save the recording to a file")
     raise InputError(f"{path} is empty (0 bytes); give the file that holds the recording")
+
+
+def missing_file(path: Path) -> InputError:
+    """The refusal of a file that does not exist (``-``, standard input, is not read)."""
+    if str(path) == "-":
+        return InputError("- (standard input) is not read; save the recording to a file and give its name")
+    return InputError(f"{path} does not exist; check the file name and folder")
 
 
 def _detect_format(path: Path, head: bytes) -> tuple[str, list[str]]:

@@ -232,6 +232,8 @@ def test_other_options_are_checked(files, small_model_file, tmp_path, capsys):
     assert_refused(*run(argv, capsys), "2 channel(s)", "--column as a number from 0 to 1")
     argv = diagnose_args(files["outer.npy"], small_model_file, "--baseline", files["missing"])
     assert_refused(*run(argv, capsys), "does not exist")
+    argv = diagnose_args("-", small_model_file)                 # no file named "-": standard input
+    assert_refused(*run(argv, capsys), "(standard input) is not read", "save the recording to a file")
     argv = diagnose_args(files["outer.npy"], small_model_file, "--baseline", files["short.npy"])
     assert_refused(*run(argv, capsys), str(files["outer.npy"]), "its baseline", "too short")
     # a baseline at another rate: --fs is the recording's; --baseline-fs the baseline's
