@@ -93,8 +93,10 @@ def check_signal(signal, fs_hz: float | None, *, min_duration_s: float | None = 
                          "--column names the accelerometer")
     steps = np.diff(x)
     if np.all(steps >= 0) or np.all(steps <= 0):
-        raise InputError(f"the signal {'rises' if high == x[-1] else 'falls'} at every sample, like a time "
-                         "or index column, not a vibration; check that --column names the accelerometer")
+        rising = high == x[-1]
+        how = (f"{'rises' if rising else 'falls'} at every sample, like a time or index column"
+               if np.all(steps != 0) else f"never {'falls' if rising else 'rises'}, like a step or a ramp")
+        raise InputError(f"the signal {how}, not a vibration; check that --column names the accelerometer")
     warnings = []
     clipped = _clipped_sides(x, low, high)
     if clipped:

@@ -45,10 +45,14 @@ def test_constant_signal_is_refused():
         check_signal(np.full(5000, 2.5), FS)
 
 
-@pytest.mark.parametrize("ramp", [np.arange(5000) / FS, -np.arange(5000.0), np.floor(np.arange(5000) / 7)])
-def test_a_time_or_index_column_is_refused(ramp):
+@pytest.mark.parametrize(("ramp", "said"), [
+    (np.arange(5000) / FS, "rises at every sample, like a time or index column"),
+    (-np.arange(5000.0), "falls at every sample"),
+    (np.floor(np.arange(5000) / 7), "never falls, like a step or a ramp"),      # a staircase
+    (np.repeat([0.0, 1.0], 2500), "never falls, like a step or a ramp")])      # not a time column
+def test_a_time_or_index_column_is_refused(ramp, said):
     """A ramp (rising or falling, or a staircase of repeated values) is no vibration."""
-    with pytest.raises(InputError, match=r"(rises|falls) at every sample.*--column"):
+    with pytest.raises(InputError, match=f"{said}.*--column"):
         check_signal(ramp, FS)
     noisy = ramp + 1e-3 * np.ptp(ramp) * np.random.default_rng(0).standard_normal(ramp.size)
     assert check_signal(noisy, FS) == []           # a drift under a vibration is analysed
