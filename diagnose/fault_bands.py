@@ -72,11 +72,14 @@ def check_races_apart(geometry: BearingGeometry, slip_tolerance: float) -> None:
     orders = fault_orders(geometry)
     apart = orders.bpfi / orders.bpfo - 1.0
     if apart < 2 * slip_tolerance:
+        ratio = geometry.ball_diameter_m / geometry.pitch_diameter_m
+        balls_too_small = ratio < slip_tolerance / (1 + slip_tolerance)     # so even at 0 degrees
+        cause = (f"at a ball diameter of {ratio:.2g} x the pitch diameter" if balls_too_small else
+                 f"at a contact angle of {np.degrees(geometry.contact_angle_rad):.3g} degrees")
         raise InputError(
-            f"at a contact angle of {np.degrees(geometry.contact_angle_rad):.3g} degrees the inner-race "
-            f"lines lie only {apart:.1%} above the outer-race ones, inside the {slip_tolerance:.0%} "
-            "either side each is searched in: the races cannot be told apart (check the angle in "
-            "--geometry)")
+            f"{cause} the inner-race lines lie only {apart:.1%} above the outer-race ones, inside the "
+            f"{slip_tolerance:.0%} either side each is searched in: the races cannot be told apart "
+            f"(check the {'diameters' if balls_too_small else 'angle'} in --geometry)")
 
 
 def sideband_orders(orders: NDArray[np.float64]) -> NDArray[np.float64]:

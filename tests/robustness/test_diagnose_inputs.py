@@ -213,7 +213,8 @@ GEOMETRY_CASES = {
     "balls=2,d=7,D=39": "at least 3 balls",
     "balls=9.5,d=7,D=39": "must be an integer",
     "balls=9,d=-7,D=39": "must be a positive length, got -7 mm",
-    "balls=9,d=7,D=39,angle=85": "the races cannot be told apart",     # lines 3.9 % apart
+    "balls=9,d=7,D=39,angle=85": "the races cannot be told apart (check the angle",     # 3.9 % apart
+    "balls=9,d=0.001,D=39": "a ball diameter of 2.6e-05 x the pitch diameter the inner-race lines",
     "balls=9,d=7,D=39,angle=95": "contact angle must be in [0, 90)",
     "balls=9,d=seven,D=39": "is not a number",
     "balls=9,D=39": "geometry lacks d",
