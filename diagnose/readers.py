@@ -481,7 +481,7 @@ def _read_tdms(path: Path, column: str | int | None, max_samples: int) -> FileSi
     except ImportError:
         raise InputError(f"{path} is a TDMS file; pip install npTDMS to read it, or export the "
                          "signal to CSV") from None
-    with _nptdms_messages() as told:
+    with _NptdmsMessages() as told:
         try:
             tdms = TdmsFile.read_metadata(path)
             channels = {f"{group.name}/{channel.name}": channel
@@ -502,7 +502,7 @@ def _read_tdms(path: Path, column: str | int | None, max_samples: int) -> FileSi
         raise InputError(f"{path}: {name} holds {candidates[name][0]} samples, above the limit of "
                          f"{max_samples}; cut a shorter record")
     group, channel = names[name]
-    with _nptdms_messages() as read_told:
+    with _NptdmsMessages() as read_told:
         try:
             with TdmsFile.open(path) as opened:
                 signal = np.asarray(opened[group][channel][:], dtype=np.float64)
@@ -521,7 +521,7 @@ def _read_tdms(path: Path, column: str | int | None, max_samples: int) -> FileSi
                       fs_origin="the channel's wf_increment" if fs_hz else None)
 
 
-class _nptdms_messages:
+class _NptdmsMessages:
     """Collects what npTDMS logs (its warnings, e.g. of a file cut short) as a list of messages,
     instead of letting its own console handler (on each of its modules' loggers) print them."""
 
