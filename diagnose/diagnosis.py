@@ -639,7 +639,13 @@ def diagnose_file(path: Path, model: BearingDiagnosisModel, *, geometry: Bearing
                              f"holds {listing(list(listed)) or 'one signal'}){told}") from None
         baseline, baseline_fs = base.signal, base.fs_hz
         if channel.column is not None:
-            baseline = _order_tracked(base, baseline_path, base.fs_hz, channel, shaft_hz=rpm / 60.0)[0].signal
+            try:
+                tracked_base = _order_tracked(base, baseline_path, base.fs_hz, channel, shaft_hz=rpm / 60.0)
+            except ColumnNotFound:
+                raise InputError(f"{path}: its baseline {baseline_path} holds no {channel.describe()}; the "
+                                 "baseline is order-tracked as the recording is: give one recorded with "
+                                 "that channel too") from None
+            baseline = tracked_base[0].signal
     try:
         return diagnose_signal(signal, fs, geometry, model, rpm=rpm, source=str(path),
                                baseline=baseline, baseline_fs_hz=baseline_fs, notes=notes,

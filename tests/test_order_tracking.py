@@ -209,6 +209,18 @@ def test_a_missing_tacho_column_names_the_file(ramp_csv, capsys):
     assert str(ramp_csv) in err and "no column 'rpm'" in err and "Traceback" not in err
 
 
+def test_a_baseline_without_the_speed_channel_says_so(ramp_csv, tmp_path, capsys):
+    """The baseline is order-tracked with the recording's speed channel, which it must hold: the
+    message names that channel, not --column."""
+    baseline = tmp_path / "good.csv"
+    baseline.write_text("accel\n" + "\n".join(map(str, np.random.default_rng(1).standard_normal(24000))))
+    argv = [str(ramp_csv), "--bearing", "6205", "--column", "accel", "--tacho", "tacho", "--baseline",
+            str(baseline), "--baseline-fs", str(FS)]
+    assert diagnose_main(argv) == 2
+    err = capsys.readouterr().err
+    assert f"its baseline {baseline} holds no tacho channel 'tacho'" in err and "Traceback" not in err
+
+
 def test_the_speed_channel_is_not_diagnosed_as_the_accelerometer(ramp_csv, capsys):
     assert diagnose_main([str(ramp_csv), "--bearing", "6205", "--column", "tacho", "--tacho", "tacho"]) == 2
     err = capsys.readouterr().err
