@@ -486,8 +486,6 @@ def _read_tdms(path: Path, column: str | int | None, max_samples: int) -> FileSi
             tdms = TdmsFile.read_metadata(path)
             channels = {f"{group.name}/{channel.name}": channel
                         for group in tdms.groups() for channel in group.channels()}
-            names = {f"{group.name}/{channel.name}": (group.name, channel.name)      # either may hold "/"
-                     for group in tdms.groups() for channel in group.channels()}
         except Exception as exc:
             channels, problem = {}, str(exc)
         else:
@@ -501,7 +499,7 @@ def _read_tdms(path: Path, column: str | int | None, max_samples: int) -> FileSi
     if candidates[name][0] > max_samples:
         raise InputError(f"{path}: {name} holds {candidates[name][0]} samples, above the limit of "
                          f"{max_samples}; cut a shorter record")
-    group, channel = names[name]
+    group, channel = channels[name].group_name, channels[name].name      # either may hold "/"
     with _NptdmsMessages() as read_told:
         try:
             with TdmsFile.open(path) as opened:
