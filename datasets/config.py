@@ -39,6 +39,7 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..simulate.catalogue import CATALOGUE
+from ..simulate.records import MAX_GAIN, MAX_LEVEL, MAX_SNR_DB, MAX_SPIKE_RATE_HZ, MIN_GAIN
 from .distributions import Distribution, Kind, Value, parse, parse_text, scalar, scalar_text
 from .grid import Grid
 
@@ -54,20 +55,24 @@ class Parameter:
     low: float | None = None
     high: float | None = None
     open_low: bool = False
-    names: tuple[str, ...] = ()
+    names: tuple[Value, ...] = ()  # the only values allowed, if given
     defect: bool = False          # only faulty records use it
+    also: tuple[float, ...] = ()   # allowed besides the interval (inf: no noise)
 
     def check(self, key: str, value: Value) -> None:
         """InputError unless ``value`` is allowed."""
         if self.names:
             if value not in self.names:
-                raise InputError(f"{key}: unknown value {value!r}; use one of {', '.join(self.names)}")
+                raise InputError(f"{key}: unknown value {value!r}; use one of "
+                                 f"{', '.join(f'{v:g}' if isinstance(v, float) else v for v in self.names)}")
+            return
+        if value in self.also:
             return
         too_low = self.low is not None and (value <= self.low if self.open_low else value < self.low)
         too_high = self.high is not None and value > self.high
         if too_low or too_high:
             left = "(" if self.open_low else "["
-            raise InputError(f"{key}: {value} is outside {left}{self.low}, {self.high}]")
+            raise InputError(f"{key}: {value:g} is outside {left}{self.low:g}, {self.high:g}]")
 
 
 _INF = math.inf
@@ -84,7 +89,7 @@ PARAMETERS: dict[str, Parameter] = {
     "depth_model": Parameter("str", names=("geometric", "paper")),
     "mass_kg": Parameter("float", 0.0, 1e4, open_low=True),
     "damping_n_s_per_m": Parameter("float", 0.0, 1e6),
-    "compliance_gain": Parameter("float", 0.0, _INF),
+    "compliance_gain": Parameter("float", 0.0, MAX_LEVEL),
     "size_mm": Parameter("float", 0.0, 100.0, open_low=True, defect=True),
     "depth_mm": Parameter("float", 0.0, 10.0, defect=True),
     "angle_deg": Parameter("float", -360.0, 360.0, defect=True),
@@ -92,7 +97,7 @@ PARAMETERS: dict[str, Parameter] = {
     "n_resonances": Parameter("int", 1, 10),
     "resonance_hz": Parameter("float", 0.0, _INF, open_low=True),
     "damping_ratio": Parameter("float", 0.0, 0.99, open_low=True),
-    "resonance_gain": Parameter("float", 0.0, _INF),
+    "resonance_gain": Parameter("float", 0.0, MAX_LEVEL),
     "slip_jitter": Parameter("float", 0.0, 0.1),
     "cage_slip": Parameter("float", 0.0, 0.5),
     "speed_fluctuation": Parameter("float", 0.0, 0.5),
@@ -100,29 +105,29 @@ PARAMETERS: dict[str, Parameter] = {
     "unbalance_ratio": Parameter("float", 0.0, 0.99),
     "unbalance_phase_deg": Parameter("float", -360.0, 360.0),
     "n_shaft_harmonics": Parameter("int", 0, 50),
-    "shaft_harmonic_level": Parameter("float", 0.0, _INF),
+    "shaft_harmonic_level": Parameter("float", 0.0, MAX_LEVEL),
     "n_tones": Parameter("int", 0, 20),
     "tone_order": Parameter("float", 0.0, 1000.0, open_low=True),
-    "tone_level": Parameter("float", 0.0, _INF),
+    "tone_level": Parameter("float", 0.0, MAX_LEVEL),
     "tone_sideband_order": Parameter("float", 0.0, 100.0, open_low=True),
     "tone_sideband_ratio": Parameter("float", 0.0, 1.0),
     "tone_n_sidebands": Parameter("int", 0, 20),
-    "line_frequency_hz": Parameter("float", 0.0, _INF),
-    "line_level": Parameter("float", 0.0, _INF),
+    "line_frequency_hz": Parameter("float", names=(0.0, 50.0, 60.0)),
+    "line_level": Parameter("float", 0.0, MAX_LEVEL),
     "n_line_harmonics": Parameter("int", 0, 20),
-    "line_harmonic_level": Parameter("float", 0.0, _INF),
-    "spike_rate_hz": Parameter("float", 0.0, _INF),
-    "spike_level": Parameter("float", 0.0, _INF),
-    "am_noise_level": Parameter("float", 0.0, _INF),
+    "line_harmonic_level": Parameter("float", 0.0, MAX_LEVEL),
+    "spike_rate_hz": Parameter("float", 0.0, MAX_SPIKE_RATE_HZ),
+    "spike_level": Parameter("float", 0.0, MAX_LEVEL),
+    "am_noise_level": Parameter("float", 0.0, MAX_LEVEL),
     "am_noise_depth": Parameter("float", 0.0, 1.0),
     "am_noise_order": Parameter("float", 0.0, 1000.0),
     "cage_noise_depth": Parameter("float", 0.0, 1.0),
-    "rub_level": Parameter("float", 0.0, _INF),
+    "rub_level": Parameter("float", 0.0, MAX_LEVEL),
     "rub_order": Parameter("float", 0.0, 100.0, open_low=True),
-    "snr_db": Parameter("float", -60.0, _INF),
+    "snr_db": Parameter("float", -60.0, MAX_SNR_DB, also=(_INF,)),
     "noise_colour": Parameter("float", 0.0, 3.0),
     "units": Parameter("str", names=("m/s^2", "g")),
-    "gain": Parameter("float", 0.0, _INF, open_low=True),
+    "gain": Parameter("float", MIN_GAIN, MAX_GAIN),
 }
 DEFECT_KEYS = tuple(k for k, p in PARAMETERS.items() if p.defect)
 _BELOW_NYQUIST = ("resonance_hz", "line_frequency_hz")
@@ -313,6 +318,9 @@ def _read_toml(path: Path) -> dict:
         raise InputError(f"cannot read config file {path}: {exc.strerror}") from None
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"{path} is not valid TOML: {exc}") from None
+    except UnicodeDecodeError:
+        raise InputError(f"{path} is not a TOML text file (not UTF-8 text); give the "
+                         "configuration file") from None
 
 
 def default_config_data() -> dict:
@@ -344,13 +352,18 @@ def _merge(base: dict, user: Mapping, source: str) -> dict:
 
 
 def _parse_pairs(option: str, items: Sequence[str]) -> list[tuple[str, str]]:
-    pairs = []
+    """``KEY=VALUE`` items as pairs; InputError on a malformed item or a key given twice."""
+    pairs: dict[str, str] = {}
     for item in items:
         key, sep, text = item.partition("=")
-        if not sep or not key.strip() or not text.strip():
+        key = key.strip()
+        if not sep or not key or not text.strip():
             raise InputError(f"{option} expects KEY=VALUE, got {item!r}")
-        pairs.append((key.strip(), text.strip()))
-    return pairs
+        if key in pairs:
+            raise InputError(f"{option} gives {key} twice ({key}={pairs[key]}, {item.strip()}); "
+                             "give each key once")
+        pairs[key] = text.strip()
+    return list(pairs.items())
 
 
 def _classes_from_text(text: str) -> dict[str, float]:

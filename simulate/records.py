@@ -35,7 +35,16 @@ from typing import Any, Literal
 import numpy as np
 
 from ..errors import InputError
-from .confounders import Tone, electrical_lines, modulated_noise, rub_impacts, shaft_harmonics, spikes, tones
+from .confounders import (
+    SPIKE_MIN_GAP_S,
+    Tone,
+    electrical_lines,
+    modulated_noise,
+    rub_impacts,
+    shaft_harmonics,
+    spikes,
+    tones,
+)
 from .dynamics import (
     PAPER_DAMPING_N_S_PER_M,
     PAPER_ROTOR_MASS_KG,
@@ -69,6 +78,17 @@ ANTI_ALIAS_FRACTION = 0.45
 """Lines above this fraction of the sampling rate are left out, as a recorder's filter would."""
 CHUNK_RECORDS = 64
 """Records integrated together by the 2-DOF model (bounds the memory of its high-rate force)."""
+MAX_LEVEL = 1e6
+"""Largest level relative to the bearing signal (120 dB over it; far more overflows)."""
+MIN_GAIN, MAX_GAIN = 1e-9, 1e9
+"""Range of the overall sensor gain."""
+MAX_SNR_DB = 300.0
+"""Largest finite SNR, dB: noise further down is lost in float64 rounding anyway."""
+MAX_SPIKE_RATE_HZ = 1.0 / SPIKE_MIN_GAP_S
+"""Spikes fall at least ``SPIKE_MIN_GAP_S`` apart."""
+MAX_RESONANCE_RATIO = 10.0
+"""Highest resonance centre over the sampling rate: above it the mode is far out of band, and
+the excitation's oversampling would grow without bound."""
 
 _TEXT_FIELDS = {"fault", "model", "depth_model", "units"}
 _LOCATIONS = {"healthy": "none", "outer": "outer", "inner": "inner", "ball": "ball"}
@@ -216,14 +236,14 @@ class RecordSpec:
             raise InputError("resonances must be a tuple of Resonance and tones a tuple of Tone")
         if (self.fault == "healthy") != (self.defect_length_m == 0):
             raise InputError("a healthy record has no defect length; a faulty one needs a positive one")
-        for name in ("line_level", "spike_rate_hz", "spike_level", "am_noise_level", "noise_colour",
-                     "line_frequency_hz", "compliance_gain", "am_noise_order", "rub_level", "rub_jitter"):
+        for name in ("spike_rate_hz", "noise_colour", "line_frequency_hz", "am_noise_order", "rub_jitter"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
                 raise InputError(f"{name} must be a non-negative number, got {value!r}")
-        levels = self.shaft_harmonic_levels + self.line_harmonic_levels
-        if not all(math.isfinite(v) and v >= 0 for v in levels):
-            raise InputError("shaft and line harmonic levels must be non-negative numbers")
+        if self.spike_rate_hz > MAX_SPIKE_RATE_HZ:
+            raise InputError(f"spike_rate_hz {self.spike_rate_hz:.3g} /s: spikes fall at least "
+                             f"{SPIKE_MIN_GAP_S:g} s apart, so at most {MAX_SPIKE_RATE_HZ:g} per second")
+        self._check_levels()
         if (self.line_level or self.line_harmonic_levels) and not self.line_frequency_hz:
             raise InputError("electrical lines need line_frequency_hz (50 or 60)")
         for name in ("am_noise_depth", "cage_noise_depth"):
@@ -231,13 +251,26 @@ class RecordSpec:
                 raise InputError(f"{name} is a modulation depth in [0, 1], got {getattr(self, name)!r}")
         if not (math.isfinite(self.rub_order) and self.rub_order > 0):
             raise InputError(f"rub_order (impacts per shaft turn) must be positive, got {self.rub_order!r}")
-        if math.isnan(self.snr_db):
-            raise InputError("snr_db must be a number (inf for no noise)")
+        if math.isnan(self.snr_db) or MAX_SNR_DB < self.snr_db < math.inf:
+            raise InputError(f"snr_db must be a number up to {MAX_SNR_DB:g} dB, or inf for no noise "
+                             f"(got {self.snr_db!r}); noise further down is below float precision")
         if not 0 <= self.snr_band_low_hz < self.snr_band_high_hz:
             raise InputError("the SNR band needs 0 <= snr_band_low_hz < snr_band_high_hz")
-        if not (math.isfinite(self.gain) and self.gain > 0):
-            raise InputError(f"gain must be a positive number, got {self.gain!r}")
+        if not MIN_GAIN <= self.gain <= MAX_GAIN:
+            raise InputError(f"gain must be a number from {MIN_GAIN:g} to {MAX_GAIN:g}, got {self.gain!r}")
         self.bearing_case()  # validates the mechanical parameters
+
+    def _check_levels(self) -> None:
+        """InputError unless every level relative to the bearing signal lies in [0, MAX_LEVEL]."""
+        levels = {name: (getattr(self, name),) for name in
+                  ("line_level", "spike_level", "am_noise_level", "rub_level", "compliance_gain")}
+        levels["shaft and line harmonic levels"] = self.shaft_harmonic_levels + self.line_harmonic_levels
+        levels["tone levels"] = tuple(t.level for t in self.tones)
+        levels["resonance gains"] = tuple(r.gain for r in self.resonances)
+        for name, values in levels.items():
+            if not all(0 <= v <= MAX_LEVEL for v in values):
+                raise InputError(f"{name} must lie between 0 and {MAX_LEVEL:g} (relative to the bearing "
+                                 f"signal), got {', '.join(f'{v:g}' for v in values)}")
 
     def defect(self) -> Defect:
         """The :class:`Defect` of this record."""
@@ -375,6 +408,11 @@ def synthesize(specs: Sequence[RecordSpec], fs_hz: float, duration_s: float,
     if any(spec.snr_band_low_hz >= fs_hz / 2 for spec in specs if math.isfinite(spec.snr_db)):
         raise InputError(f"an SNR band starts above the Nyquist frequency ({fs_hz / 2:g} Hz); lower "
                          "snr_band_low_hz or raise the sampling rate")
+    top_hz = max((r.centre_hz for spec in specs for r in spec.resonances), default=0.0)
+    if top_hz > MAX_RESONANCE_RATIO * fs_hz:
+        raise InputError(f"a {top_hz:.3g} Hz resonance is over {MAX_RESONANCE_RATIO:g} times the sampling "
+                         f"rate ({fs_hz:g} Hz), far outside what it records; give one below "
+                         f"{MAX_RESONANCE_RATIO * fs_hz:g} Hz")
     groups: dict[tuple[str, int], list[int]] = defaultdict(list)
     for i, spec in enumerate(specs):
         groups[(spec.model, oversampling_factor(spec.resonances, fs_hz))].append(i)

@@ -1,5 +1,7 @@
 """Dataset configuration: the TOML forms, the defaults, the grid, and one-line errors."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -114,7 +116,7 @@ def test_grid_from_command_line():
     ("n = 5\n[params]\nrmp = 1000\n", {}, "did you mean 'rpm'"),
     ("n = 5\nsed = 1\n", {}, "unknown key 'sed'"),
     ("n = 5\n[params]\nrpm = {uniform = [3600, 600]}\n", {}, "must not exceed"),
-    ("n = 5\n[params]\nrpm = {uniform = [0, 600]}\n", {}, "rpm: 0.0 is outside"),
+    ("n = 5\n[params]\nrpm = {uniform = [0, 600]}\n", {}, "rpm: 0 is outside"),
     ("n = 5\n[params]\nrpm = [600, 3600]\n", {}, "choice"),
     ("n = 5\n[params]\nsize_mm = {loguniform = [0, 2]}\n", {}, "0 < low"),
     ("n = 5\n[params]\nresonance_hz = 5000\n", {}, "Nyquist"),
@@ -132,12 +134,31 @@ def test_grid_from_command_line():
     ("n = 5\n", {"params": ["nope=1"]}, "unknown parameter 'nope'"),
     ("n = 5\n", {"params": ["rpm"]}, "KEY=VALUE"),
     ("n = 5\n", {"params": ["rpm=uniform:1,x"]}, "not a number"),
+    ("n = 5\n", {"params": ["gain=1e308"]}, "gain: 1e+308 is outside"),
+    ("n = 5\n", {"params": ["rub_level=1e308"]}, "rub_level: 1e+308 is outside"),
+    ("n = 5\n", {"params": ["snr_db=1e6"]}, "snr_db: 1e+06 is outside"),
+    ("n = 5\n", {"params": ["spike_rate_hz=1e9"]}, "spike_rate_hz"),
+    ("n = 5\n", {"params": ["line_frequency_hz=55"]}, "use one of 0, 50, 60"),
+    ("n = 5\n", {"params": ["rpm=1000", "rpm = 2000"]}, "--set gives rpm twice"),
+    ("n = 5\n", {"grid": ["rpm=1000", "rpm=2000,3000"]}, "--grid gives rpm twice"),
+    ("n = 5\n", {"classes": "outer=1,inner=1,outer=2"}, "--classes gives outer twice"),
 ])
 def test_config_errors_are_one_line(tmp_path, text, kwargs, fragment):
     with pytest.raises(InputError) as info:
         load_config(write(tmp_path, text), **kwargs)
     message = str(info.value)
     assert fragment in message and "\n" not in message
+
+
+def test_a_binary_file_is_not_taken_for_toml(tmp_path):
+    path = tmp_path / "config.toml"
+    path.write_bytes(b"\xff\xfe\x00n = 5\x80")
+    with pytest.raises(InputError, match="not a TOML text file"):
+        load_config(path)
+
+
+def test_no_noise_at_all_is_allowed():
+    assert load_config(n=3, params=["snr_db=inf"]).params["snr_db"].support() == (math.inf,)
 
 
 def test_missing_file_is_an_input_error(tmp_path):

@@ -13,7 +13,17 @@ import pytest
 from ballpass.errors import InputError
 from ballpass.simulate.catalogue import CATALOGUE
 from ballpass.simulate.geometry import BearingGeometry
-from ballpass.simulate.records import RecordSpec, Resonance, Tone, synthesize
+from ballpass.simulate.records import (
+    MAX_GAIN,
+    MAX_LEVEL,
+    MAX_SNR_DB,
+    MAX_SPIKE_RATE_HZ,
+    MIN_GAIN,
+    RecordSpec,
+    Resonance,
+    Tone,
+    synthesize,
+)
 
 RICH = RecordSpec(
     "inner", CATALOGUE["6305"], 21.5, 250.0, model="2dof", defect_length_m=7e-4, defect_depth_m=2e-5,
@@ -86,6 +96,12 @@ def test_geometric_depth_zero_means_as_deep_as_the_ball_sinks():
     {"resonances": (3000.0,)},
     {"rub_level": -1.0},
     {"rub_order": 0.0},
+    {"rub_level": 1e308},
+    {"gain": 1e308},
+    {"snr_db": 1e6},
+    {"spike_rate_hz": 1e9},
+    {"tones": (Tone(3.0, 1e308),)},
+    {"resonances": (Resonance(3000.0, 0.05, 1e308),)},
 ])
 def test_bad_parameters_raise_input_error(bad):
     base = {"fault": "outer", "geometry": CATALOGUE["6205"], "shaft_hz": 25.0, "defect_length_m": 1e-3}
@@ -127,6 +143,28 @@ def test_lines_above_the_recorders_band_are_left_out():
     plain, with_high, with_below = synthesize([base, high, below], 9000.0, 0.5)
     np.testing.assert_array_equal(with_high, plain)
     assert (with_below - plain).std() == pytest.approx(plain.std() / math.sqrt(2), rel=0.05)
+
+
+def test_the_largest_levels_allowed_still_give_finite_records():
+    """Every bound at once, in the units that scale most (g at the largest gain): no overflow."""
+    most = replace(RICH, gain=MAX_GAIN, snr_db=-60.0, line_level=MAX_LEVEL, spike_level=MAX_LEVEL,
+                   spike_rate_hz=MAX_SPIKE_RATE_HZ, am_noise_level=MAX_LEVEL, rub_level=MAX_LEVEL,
+                   compliance_gain=MAX_LEVEL, shaft_harmonic_levels=(MAX_LEVEL,) * 3,
+                   tones=(Tone(17.3, MAX_LEVEL, 1.0, 0.4, 2),),
+                   resonances=(Resonance(2900.0, 0.04, MAX_LEVEL),))
+    least = replace(RICH, gain=MIN_GAIN, snr_db=MAX_SNR_DB)
+    for spec in (most, least):
+        out = synthesize([spec], 9000.0, 0.3)
+        assert np.isfinite(out).all() and out.std() > 0
+
+
+def test_a_resonance_far_above_the_recorded_band_is_refused():
+    """Its oversampling would grow without bound (1e8 Hz at 9 kHz: 33000 times)."""
+    spec = RecordSpec("outer", CATALOGUE["6205"], 25.0, defect_length_m=5e-4,
+                      resonances=(Resonance(1e8, 0.05),))
+    with pytest.raises(InputError, match="over 10 times the sampling rate"):
+        synthesize([spec], 9000.0, 0.2)
+    assert synthesize([replace(spec, resonances=(Resonance(80e3, 0.05),))], 9000.0, 0.2).shape == (1, 1800)
 
 
 def test_high_resonance_at_a_low_rate_is_oversampled():
