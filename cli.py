@@ -23,7 +23,7 @@ from .fileio import check_new_file
 from .jsontext import json_text
 from .simulate.catalogue import ALIASES, CATALOGUE, GEOMETRY_HELP, bearing_by_name, parse_geometry
 from .simulate.geometry import BearingGeometry
-from .simulate.kinematics import fault_frequencies
+from .simulate.kinematics import MAX_RPM, fault_frequencies
 
 EXIT_OK = 0
 EXIT_BAD_INPUT = 2
@@ -153,6 +153,15 @@ def positive_float(text: str) -> float:
     return value
 
 
+def shaft_rpm(text: str) -> float:
+    """argparse type: a shaft speed, rpm, above 0 and up to :data:`MAX_RPM`."""
+    value = positive_float(text)
+    if value > MAX_RPM:
+        raise argparse.ArgumentTypeError(f"{value:g} rpm is faster than any rolling-element bearing "
+                                         f"turns; give the shaft speed in rpm, up to {MAX_RPM}")
+    return value
+
+
 def _integer(text: str) -> int:
     """``text`` as an integer, or the argparse error naming it."""
     try:
@@ -210,7 +219,7 @@ def _cmd_frequencies(args: argparse.Namespace) -> int:
 def _add_frequencies(sub) -> None:
     p = _add_command(sub, "frequencies")
     add_bearing_options(p)
-    p.add_argument("--rpm", type=positive_float, required=True, help="shaft speed, rpm")
+    p.add_argument("--rpm", type=shaft_rpm, required=True, help="shaft speed, rpm")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=_cmd_frequencies)
 
@@ -227,6 +236,9 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     check_rate(args.fs, top_line_order(geometry) * args.rpm / 60.0, what="--fs",
                fix="raise --fs or lower --rpm: diagnose could not read such a record")
     samples = args.fs * args.duration
+    if round(samples) < 2:
+        raise InputError(f"--duration {args.duration:g} s at --fs {args.fs:g} Hz is less than two samples; "
+                         "lengthen --duration")
     if samples > MAX_SAMPLES:
         raise InputError(f"--fs {args.fs:g} Hz for --duration {args.duration:g} s is {samples:.3g} samples, "
                          f"more than diagnose reads ({MAX_SAMPLES:,}); simulate a shorter record")
@@ -238,7 +250,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 def _add_simulate(sub) -> None:
     p = _add_command(sub, "simulate")
     add_bearing_options(p, default="6305")
-    p.add_argument("--rpm", type=positive_float, default=1200.0, help="shaft speed, rpm (default 1200)")
+    p.add_argument("--rpm", type=shaft_rpm, default=1200.0, help="shaft speed, rpm (default 1200)")
     p.add_argument("--load", type=positive_float, default=100.0, help="radial load, N (default 100)")
     p.add_argument("--fault", choices=["none", "outer", "inner", "ball"], default="outer",
                    help="defect (default outer; none: a sound bearing, --size ignored)")
@@ -298,7 +310,7 @@ def _model_from_args(args: argparse.Namespace):
 
 def _rpm_value(text: str) -> float | str:
     """argparse type for --rpm: a positive number or "auto"."""
-    return "auto" if text.strip().lower() == "auto" else positive_float(text)
+    return "auto" if text.strip().lower() == "auto" else shaft_rpm(text)
 
 
 ALL_COLUMNS = "all"

@@ -36,7 +36,7 @@ from scipy.signal import resample_poly, welch
 
 from ..errors import ColumnNotFound, InputError
 from ..simulate.geometry import BearingGeometry
-from ..simulate.kinematics import fault_orders
+from ..simulate.kinematics import MAX_RPM, fault_orders
 from .band_tones import dominant_tones, without_tones
 from .clean_stretch import Spoiled, left_out, overlaps, spoiled_stretches
 from .electrical_lines import line_frequency_of, line_frequency_tones
@@ -66,7 +66,6 @@ from .speed_scaling import (
     time_scale,
 )
 from .speed_source import (
-    MAX_RPM,
     Speed,
     SpeedUnreadable,
     baseline_speed_warning,

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..simulate.geometry import BearingGeometry
-from ..simulate.kinematics import fault_orders
+from ..simulate.kinematics import MAX_RPM, fault_orders
 from .electrical_lines import line_frequency_of
 from .shaft_speed import (
     BEARING_LINE_SLIP,
@@ -52,8 +52,6 @@ SPEED_DRIFT = 0.01
 harmonic of a fault line then moves by several times its width)."""
 DRIFT_PARTS = 3
 """Parts of a recording whose shaft speeds are compared for :data:`SPEED_DRIFT`."""
-MAX_RPM = 100_000
-"""Fastest shaft speed accepted, rpm (beyond any rolling-element bearing's rating)."""
 
 
 class SpeedUnreadable(InputError):

@@ -6,6 +6,9 @@ from dataclasses import asdict, dataclass
 
 from .geometry import BearingGeometry
 
+MAX_RPM = 100_000
+"""Fastest shaft speed accepted, rpm (beyond any rolling-element bearing's rating)."""
+
 
 @dataclass(frozen=True)
 class FaultOrders:

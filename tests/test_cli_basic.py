@@ -36,6 +36,7 @@ def test_frequencies_custom_geometry_equals_catalogue(capsys):
     (["frequencies", "--geometry", "balls=30,d=8,D=39", "--rpm", "100"], "do not fit"),
     (["frequencies", "--bearing", "6205", "--rpm", "0"], "positive"),
     (["frequencies", "--bearing", "6205"], "--rpm"),
+    (["frequencies", "--bearing", "6205", "--rpm", "1e300"], "up to 100000"),   # not 300 digits
     (["simulate", "--fault", "cracked", "--out", "x.csv"], "invalid choice"),
     (["simulate", "--fault", "none", "--rub", "loud", "--out", "x.csv"], "--rub takes LEVEL[:ORDER]"),
     (["simulate", "--fault", "none", "--rub", "1:0", "--out", "x.csv"], "rub_order"),
@@ -128,6 +129,10 @@ def test_simulate_into_missing_folder_is_refused(tmp_path):
 @pytest.mark.parametrize("extra, fragment", [
     (["--seed", "-1"], "a seed is a whole number 0 or above"),
     (["--duration", "1e6"], "more than diagnose reads"),
+    (["--duration", "1e-6"], "less than two samples"),
+    (["--snr", "1e6"], "snr_db must be a number up to 300 dB"),
+    (["--resonance", "1e8"], "over 10 times the sampling rate"),      # not 33000-fold oversampling
+    (["--rub", "1e308"], "rub_level must lie between 0 and 1e+06"),   # not an infinite record
     (["--plot", "x.csv"], "give a name ending in .png"),     # would write over the recording
     (["--plot", "x.json"], "give a name ending in .png"),    # or over its JSON
 ])
