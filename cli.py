@@ -24,6 +24,7 @@ from .jsontext import json_text
 from .simulate.catalogue import ALIASES, CATALOGUE, GEOMETRY_HELP, bearing_by_name, parse_geometry
 from .simulate.geometry import BearingGeometry
 from .simulate.kinematics import MAX_RPM, fault_frequencies
+from .workers import workers_for
 
 EXIT_OK = 0
 EXIT_BAD_INPUT = 2
@@ -359,8 +360,7 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
     options = {"fs_hz": args.fs, "baseline_path": args.baseline, "baseline_fs_hz": args.baseline_fs,
                "baseline_column": args.baseline_column, "tacho": args.tacho, "pulses_per_rev": args.ppr,
                "speed_column": args.speed_column}
-    workers = min(args.jobs, max(1, len(tasks))) if args.jobs > 0 else args.jobs   # none idle
-    results = iter(Parallel(n_jobs=workers, return_as="generator")(
+    results = iter(Parallel(n_jobs=workers_for(args.jobs, len(tasks)), return_as="generator")(
         delayed(_diagnose_task)(args.model, task, options) for task in tasks))
     failed = 0
     for entry in planned:

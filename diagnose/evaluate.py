@@ -32,6 +32,7 @@ import pandas as pd
 from ..errors import InputError
 from ..simulate.catalogue import bearing_by_name
 from ..simulate.geometry import BearingGeometry
+from ..workers import workers_for
 from .speed_source import SpeedUnreadable
 from .verdict import MIN_SIZE_SKILL, UNCERTAIN, Diagnosis
 
@@ -231,7 +232,7 @@ def evaluate_manifest(manifest: Path, diagnose: DiagnoseFn, resample_hz: float |
     table = read_manifest(manifest)
     tasks = (delayed(_evaluate_row)(diagnose, row, index, resample_hz)
              for index, (_, row) in enumerate(table.iterrows()))
-    done = Parallel(n_jobs=n_jobs, return_as="generator")(tasks)
+    done = Parallel(n_jobs=workers_for(n_jobs, len(table)), return_as="generator")(tasks)
     rows = list(tqdm(done, total=len(table), unit="file", desc="evaluate",
                      disable=None if progress else True))
     records = pd.DataFrame(rows)

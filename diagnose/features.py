@@ -49,6 +49,7 @@ from sklearn.utils.validation import check_is_fitted
 
 from ..errors import InputError
 from ..simulate.geometry import BearingGeometry
+from ..workers import workers_for
 from .band_metrics import background, line_half_width_bins, prominence_at
 from .band_selection import BandChoice, Demodulation, select_and_demodulate
 from .envelope import bandpass, cepstral_prewhiten
@@ -316,7 +317,8 @@ def extract_features(
     if n_jobs == 1 or len(chunks) == 1:
         parts = [_columns_only(chunk, opts) for chunk in chunks]
     else:
-        parts = Parallel(n_jobs=n_jobs)(delayed(_columns_only)(chunk, opts) for chunk in chunks)
+        parts = Parallel(n_jobs=workers_for(n_jobs, len(chunks)))(
+            delayed(_columns_only)(chunk, opts) for chunk in chunks)
     restore = np.argsort(order)
     names = [*feature_names(opts.harmonics), *INFO_COLUMNS]
     return pd.DataFrame({name: np.concatenate([p[name] for p in parts])[restore] for name in names})
