@@ -130,6 +130,10 @@ PARAMETERS: dict[str, Parameter] = {
     "gain": Parameter("float", MIN_GAIN, MAX_GAIN),
 }
 DEFECT_KEYS = tuple(k for k, p in PARAMETERS.items() if p.defect)
+RENDER_BYTES_PER_SAMPLE = 45
+"""Memory a chunk takes to render, bytes per sample (measured: impulse model, default ranges)."""
+MAX_CHUNK_SAMPLES = 2e7
+"""Most samples in one chunk (under 1 GB of memory per worker)."""
 _BELOW_NYQUIST = ("resonance_hz", "line_frequency_hz")
 _SETTINGS = ("n", "seed", "fs_hz", "duration_s", "chunk_size", "repeats")
 _TABLES = ("classes", "params", "grid")
@@ -210,9 +214,20 @@ class DatasetConfig:
                              "records; drop n (or --n) or the grid")
         if not self.grid and self.n is None:
             raise InputError("give the number of records: --n N, or n = N in the config file")
-        if round(self.fs_hz * self.duration_s) < 2:
+        samples = self.fs_hz * self.duration_s
+        if round(samples) < 2:
             raise InputError(f"a record of {self.duration_s} s at {self.fs_hz} Hz has no samples; "
                              "lengthen duration_s")
+        if samples > MAX_CHUNK_SAMPLES:
+            raise InputError(f"a record of {self.duration_s:g} s at {self.fs_hz:g} Hz is {samples:.3g} "
+                             f"samples, more than one chunk holds ({MAX_CHUNK_SAMPLES:.0e}); shorten "
+                             "duration_s (--duration)")
+        if self.chunk_size * samples > MAX_CHUNK_SAMPLES:
+            raise InputError(f"chunks of {self.chunk_size} records of {round(samples)} samples would "
+                             f"each take {self.chunk_size * samples * RENDER_BYTES_PER_SAMPLE / 1e9:.2g} "
+                             "GB of memory to render, over "
+                             f"{MAX_CHUNK_SAMPLES * RENDER_BYTES_PER_SAMPLE / 1e9:.2g} GB; give chunk_size "
+                             f"(--chunk-size) {int(MAX_CHUNK_SAMPLES // round(samples))} or less")
 
     def _check_below_nyquist(self, key: str, values: Sequence[Value]) -> None:
         top = max(values)

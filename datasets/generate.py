@@ -30,6 +30,7 @@ The workers need ballpass installed (the same version); only the client writes f
 from __future__ import annotations
 
 import contextlib
+import shutil
 import time
 from collections import Counter
 from collections.abc import Iterator
@@ -41,6 +42,7 @@ import numpy as np
 from .. import __version__
 from ..errors import InputError
 from ..simulate.records import synthesize
+from ..workers import workers_for
 from . import storage
 from .config import DatasetConfig
 from .sampling import label_columns, label_row, record_spec
@@ -124,7 +126,11 @@ def _differences(old: dict, new: dict, prefix: str = "") -> list[str]:
 
 
 def prepare_output(config: DatasetConfig, root: Path, force: bool) -> Layout:
-    """Make ``root`` ready: new, or resuming the same configuration, or cleared with ``force``."""
+    """Make ``root`` ready: new, or resuming the same configuration, or cleared with ``force``.
+
+    A dataset that holds no record yet (a run that failed or was stopped before its first
+    chunk) is replaced without ``force``: there is nothing in it to lose.
+    """
     layout = Layout(root)
     if root.exists() and not root.is_dir():
         raise InputError(f"{root} is a file, not a folder; choose another output folder")
@@ -134,7 +140,7 @@ def prepare_output(config: DatasetConfig, root: Path, force: bool) -> Layout:
         changed = _differences(found.get("config", {}), wanted["config"])
         if found.get("ballpass_version") != wanted["ballpass_version"]:
             changed.append(f"made by ballpass {found.get('ballpass_version')}")
-        if changed and not force:
+        if changed and not force and layout.holds_records():
             raise InputError(f"{root} holds a dataset with a different configuration "
                              f"({', '.join(changed)}); choose another folder or add --force")
         if changed:
@@ -149,6 +155,19 @@ def prepare_output(config: DatasetConfig, root: Path, force: bool) -> Layout:
     if not layout.manifest.is_file():
         storage.write_json(layout.manifest, wanted)
     return layout
+
+
+def check_free_space(config: DatasetConfig, root: Path) -> None:
+    """InputError unless the disk of ``root`` has room for the signals of ``config`` (the
+    chunks already in ``root`` count as room: kept when resuming, deleted when replaced)."""
+    needed = config.n_records * config.n_samples * np.dtype(storage.SIGNAL_DTYPE).itemsize
+    existing = Layout(root).stored_bytes()
+    folder = next(p for p in (root, *root.parents) if p.exists())
+    free = shutil.disk_usage(folder).free
+    if needed > free + existing:
+        raise InputError(f"{config.n_records} records of {config.n_samples} samples need "
+                         f"{needed / 1e9:.3g} GB, and {folder} has {(free + existing) / 1e9:.3g} GB free; "
+                         "lower --n or --duration, or choose another disk")
 
 
 def check_backend(backend: str | None, scheduler: str | None) -> None:
@@ -230,6 +249,7 @@ def generate_dataset(
 
     start = time.perf_counter()
     check_backend(backend, scheduler)
+    check_free_space(config, Path(out))
     layout = prepare_output(config, Path(out), force)
     shape = {c: (len(config.chunk_records(c)), config.n_samples) for c in range(config.n_chunks)}
     todo = [c for c in range(config.n_chunks) if not storage.chunk_done(layout, c, shape[c])]
@@ -248,7 +268,8 @@ def generate_dataset(
         if todo:
             columns = label_columns(config)
             tasks = (delayed(render_chunk)(config, c) for c in todo)
-            for chunk, signals, rows in Parallel(n_jobs=jobs, return_as="generator_unordered")(tasks):
+            workers = workers_for(jobs, len(todo))
+            for chunk, signals, rows in Parallel(n_jobs=workers, return_as="generator_unordered")(tasks):
                 storage.write_chunk(layout, chunk, signals, rows, columns)
                 bar.update(len(rows))
     storage.merge_labels(layout, config.n_chunks)

@@ -84,10 +84,21 @@ class Layout:
             for tmp in folder.glob(".*.tmp"):
                 tmp.unlink()
 
+    def chunk_files(self) -> list[Path]:
+        """The chunk files (signals and labels) in the folder."""
+        return [*self.signals_dir.glob("chunk-*.npy"), *self.labels_dir.glob("chunk-*.csv")]
+
+    def holds_records(self) -> bool:
+        """Whether any record is stored (a chunk's signals, or the merged labels)."""
+        return self.labels.is_file() or any(self.signals_dir.glob("chunk-*.npy"))
+
+    def stored_bytes(self) -> int:
+        """Bytes of the chunks' signals in the folder (0 if none)."""
+        return sum(path.stat().st_size for path in self.signals_dir.glob("chunk-*.npy"))
+
     def remove_dataset(self) -> None:
         """Delete the files of a dataset in ``root`` (chunks, labels, manifest), nothing else."""
-        chunks = [*self.signals_dir.glob("chunk-*.npy"), *self.labels_dir.glob("chunk-*.csv")]
-        for path in (*chunks, self.manifest, self.labels):
+        for path in (*self.chunk_files(), self.manifest, self.labels):
             with writing(path):
                 path.unlink(missing_ok=True)
         self.remove_temporaries()

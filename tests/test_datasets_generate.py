@@ -124,6 +124,31 @@ def test_different_config_is_refused_unless_forced(reference, tmp_path):
                                   "labels/chunk-00001.csv"}
 
 
+def test_a_run_that_stored_no_record_is_replaced_without_force(tmp_path):
+    """A failed first run leaves only its manifest: the corrected command must not need --force."""
+    target = tmp_path / "failed"
+    failing = small_config(n=8)
+    Layout(target).make_folders()
+    (target / "manifest.json").write_text(json.dumps({"format": "ballpass-dataset/1",
+                                                      "config": failing.to_dict(), "complete": False}))
+    generate_dataset(small_config(n=5), target)
+    assert load_dataset(target)[0].shape[0] == 5
+
+
+def test_a_set_larger_than_the_free_disk_is_refused_before_any_file(monkeypatch, tmp_path):
+    import shutil
+
+    target = tmp_path / "huge"
+    usage = shutil.disk_usage(tmp_path)
+    monkeypatch.setattr(shutil, "disk_usage", lambda path: usage._replace(free=10_000))
+    with pytest.raises(InputError, match=r"11 records of 900 samples need 3\.96e-05 GB.*lower --n"):
+        generate_dataset(small_config(), target)
+    assert not target.exists()
+    monkeypatch.setattr(shutil, "disk_usage", lambda path: usage._replace(free=40_000))
+    generate_dataset(small_config(), target)
+    assert load_dataset(target)[0].shape[0] == 11
+
+
 def test_foreign_folder_is_refused_unless_forced(tmp_path):
     target = tmp_path / "mine"
     target.mkdir()
