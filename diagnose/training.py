@@ -20,14 +20,11 @@ import pandas as pd
 from .. import __version__
 from ..errors import InputError
 from .features import GAIN_DEPENDENT_FEATURES, INFO_COLUMNS, feature_names
+from .held_out import check_held_out_conditions
 from .model import FAULT_TYPES, MIN_CONFIDENCE, MIN_SIZED_RECORDS, BearingDiagnosisModel, TrainingReport
 
 DEFAULT_MODEL_CONFIG = "default-model.toml"
 """Training-set configuration of the shipped model (in ``ballpass.datasets``)."""
-MIN_RECORDS_PER_TYPE = 20
-"""Fewest records of a fault type a set must hold: the held-out figures and the calibration
-need conditions of every type on both sides of each split."""
-
 EXCLUDED_STATISTICS = ("kurtosis", "crest", "impulse", "shape", "skewness", "sk")
 """Absolute impulsiveness levels: they did not transfer from simulation to real machines
 (shared/reference/SIM-TO-REAL.md), so the model leaves them out."""
@@ -77,19 +74,18 @@ def size_labels_mm(labels: pd.DataFrame) -> np.ndarray:
     return np.where(labels["fault"].to_numpy() == "healthy", 0.0, size)
 
 
+def _conditions(labels: pd.DataFrame) -> np.ndarray:
+    """Each record's condition: its grid point, or the record itself."""
+    return labels["condition"].to_numpy() if "condition" in labels else np.arange(len(labels))
+
+
 def train_model(features: pd.DataFrame, labels: pd.DataFrame, *, fs_hz: float,
                 duration_s: float, seed: int = 0,
                 source: str = "") -> tuple[BearingDiagnosisModel, TrainingReport]:
     """Fit the model on simulated features; the report is on held-out conditions."""
-    counts = labels["fault"].value_counts()
-    if len(counts) < 2:
-        raise InputError("the training set needs at least two fault types")
-    if counts.min() < MIN_RECORDS_PER_TYPE:
-        raise InputError(f"the training set holds only {counts.min()} {counts.idxmin()} record(s); each "
-                         f"fault type needs at least {MIN_RECORDS_PER_TYPE} to hold conditions out "
-                         "(generate more with --n)")
     model = BearingDiagnosisModel(model_feature_columns(features.columns), seed=seed)
-    groups = labels["condition"].to_numpy() if "condition" in labels else np.arange(len(labels))
+    check_held_out_conditions(labels["fault"], _conditions(labels), model.n_folds)
+    groups = _conditions(labels)
     knock_free = labels["rub_level"].to_numpy() == 0 if "rub_level" in labels else None
     report = model.fit(features, labels["fault"].to_numpy(), size_labels_mm(labels), groups,
                        impulsiveness_reference=knock_free)
@@ -109,9 +105,11 @@ def train_model(features: pd.DataFrame, labels: pd.DataFrame, *, fs_hz: float,
 def train_from_dataset(path: Path, *, n_jobs: int = 1, seed: int = 0, progress: bool = False,
                        source: str | None = None) -> tuple[BearingDiagnosisModel, TrainingReport]:
     """Features of the set in ``path``, then :func:`train_model`."""
-    from ..datasets.load import read_manifest
+    from ..datasets.load import load_dataset, read_manifest
 
     manifest = read_manifest(path)
+    labels = load_dataset(path)[1]                       # checked before the features
+    check_held_out_conditions(labels["fault"], _conditions(labels), BearingDiagnosisModel([]).n_folds)
     features, labels = dataset_features(path, n_jobs=n_jobs, progress=progress)
     config = manifest.get("config", {})
     return train_model(features, labels, fs_hz=float(manifest["fs_hz"]),

@@ -1,0 +1,37 @@
+"""Whether a labelled set can be cross-validated over held-out conditions at all."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import pandas as pd
+
+from ..errors import InputError
+
+MIN_RECORDS_PER_TYPE = 20
+"""Fewest records of a fault type a set must hold: the held-out figures and the calibration
+need conditions of every type on both sides of each split."""
+
+
+def check_held_out_conditions(fault: Sequence[str], groups: Sequence, n_folds: int,
+                              min_records: int = MIN_RECORDS_PER_TYPE) -> None:
+    """InputError unless the records hold two fault types, ``min_records`` of each, and span
+    ``n_folds`` conditions, two of each fault type.
+
+    A condition (``groups``: a grid point, or each record under random sampling) held out
+    must leave one of its fault type in the training folds, or that type is never learnt
+    before it is tested.
+    """
+    table = pd.DataFrame({"fault": list(fault), "condition": list(groups)})
+    counts = table["fault"].value_counts()
+    if len(counts) < 2:
+        raise InputError("the set needs at least two fault types")
+    if counts.min() < min_records:
+        raise InputError(f"the set holds only {counts.min()} {counts.idxmin()} record(s); each fault type "
+                         f"needs at least {min_records} to hold conditions out (generate more with --n)")
+    per_type = table.groupby("fault")["condition"].nunique()
+    n_conditions = table["condition"].nunique()
+    if per_type.min() < 2 or n_conditions < n_folds:
+        raise InputError(f"the set's {per_type.idxmin()} records span {per_type.min()} condition(s), of "
+                         f"{n_conditions} in all; holding conditions out needs 2 of each fault type and "
+                         f"{n_folds} in all: grid more values, or sample at random with --n")
