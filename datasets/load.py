@@ -154,7 +154,17 @@ def load_dataset(path: str | Path) -> tuple[SignalSet, pd.DataFrame]:
     """
     manifest = read_manifest(path)
     signals = SignalSet(path, manifest)
-    labels = storage.read_labels(Layout(Path(path)).labels)
+    layout = Layout(Path(path))
+    chunk_size, (n_records, n_samples) = int(manifest["chunk_size"]), signals.shape
+    damaged = [layout.chunk_signals(c) for c in range(signals.n_chunks)
+               if not storage.chunk_done(layout, c, (min(chunk_size, n_records - c * chunk_size), n_samples))]
+    if not layout.labels.is_file():
+        damaged.insert(0, layout.labels)
+    if damaged:
+        raise InputError(f"{path}: {damaged[0].relative_to(path)}"
+                         + (f" and {len(damaged) - 1} more file(s)" if len(damaged) > 1 else "")
+                         + " missing or damaged; run the same generate command again to restore the set")
+    labels = storage.read_labels(layout.labels)
     if len(labels) != len(signals):
         raise InputError(f"{path}: labels.csv has {len(labels)} rows for {len(signals)} signals; "
                          "regenerate the dataset")

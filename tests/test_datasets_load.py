@@ -1,6 +1,7 @@
 """Lazy loading: the SignalSet indexes like the whole array without holding it."""
 
 import json
+import shutil
 
 import numpy as np
 import pytest
@@ -76,3 +77,20 @@ def test_incomplete_or_foreign_folders_are_input_errors(dataset, tmp_path):
     (tmp_path / "manifest.json").write_text("{not json")
     with pytest.raises(InputError, match="cannot read"):
         load_dataset(tmp_path)
+
+
+@pytest.mark.parametrize("damage, named", [
+    (lambda root: (root / "labels.csv").unlink(), "labels.csv"),
+    (lambda root: (root / "signals" / "chunk-00001.npy").unlink(), "signals/chunk-00001.npy"),
+    (lambda root: (root / "signals" / "chunk-00003.npy").write_bytes(
+        (root / "signals" / "chunk-00003.npy").read_bytes()[:200]), "signals/chunk-00003.npy"),
+])
+def test_a_missing_or_cut_file_is_named_and_regenerating_restores_it(dataset, tmp_path, damage, named):
+    """Not a FileNotFoundError from deep in the training: the file, and how to get it back."""
+    root = tmp_path / "set"
+    shutil.copytree(dataset[0], root)
+    damage(root)
+    with pytest.raises(InputError, match=f"{named} missing or damaged; run the same generate command"):
+        load_dataset(root)
+    generate_dataset(load_config(n=10, chunk_size=3, duration_s=0.05, seed=5), root)
+    np.testing.assert_array_equal(np.asarray(load_dataset(root)[0]), dataset[3])
