@@ -680,6 +680,9 @@ def _cmd_benchmark(args: argparse.Namespace) -> int:
     print(f"{args.out}: {summary['n_records']} records ({summary['n_skipped']} left out); held-out accuracy "
           f"{100 * summary['model_accuracy']:.1f} %, rules {100 * summary['rule_accuracy']:.1f} %; "
           f"see {Path(args.out) / 'report.md'}")
+    if summary["n_folds"] < args.folds:
+        print(f"note: {summary['n_folds']} folds, not {args.folds}: the set holds {summary['n_folds']} "
+              "conditions, and each fold holds one out at least")
     return EXIT_OK
 
 
@@ -688,8 +691,10 @@ def _add_benchmark(sub) -> None:
     p.add_argument("--data", type=given_path, required=True, help="dataset folder (from ballpass generate)")
     p.add_argument("--out", type=given_path, required=True, help="report folder (new or empty)")
     p.add_argument("--jobs", type=worker_count, default=1, help="processes for the features (-1: all cores)")
-    p.add_argument("--folds", type=int, default=5, help="cross-validation folds, grouped by condition")
-    p.add_argument("--bins", type=int, default=6, help="bins per condition variable (SNR, size, ...)")
+    p.add_argument("--folds", type=positive_int, default=5,
+                   help="cross-validation folds, grouped by condition (at most one per condition)")
+    p.add_argument("--bins", type=positive_int, default=6,
+                   help="bins per condition variable (SNR, size, ...)")
     p.add_argument("--seed", type=seed_value, default=0, help="seed of the model and the MI estimator")
     p.add_argument("--force", action="store_true", help="write into a non-empty --out folder")
     p.add_argument("--quiet", action="store_true", help="no progress bar")

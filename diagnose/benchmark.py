@@ -55,6 +55,7 @@ from .features import (
     feature_names,
     max_shaft_hz,
 )
+from .held_out import check_held_out_conditions
 from .rules import rule_diagnosis
 
 CLASS_ORDER = ("healthy", "outer", "inner", "ball")
@@ -404,7 +405,8 @@ def accuracy_by_condition(truth: ArrayLike, model: ArrayLike, rules: ArrayLike, 
 
 def _variable_bins(variables: pd.DataFrame, n_bins: int):
     """``(variable, values, bin, members, low, high)`` for every equal-count bin of every column
-    of ``variables`` that can be binned (:func:`equal_count_bins`)."""
+    of ``variables`` that can be binned (:func:`equal_count_bins`) and holds a record (a
+    variable of few distinct values, as on a grid, leaves bins between them empty)."""
     for variable in variables.columns:
         x = variables[variable].to_numpy(dtype=float)
         binned = equal_count_bins(x, n_bins)
@@ -412,7 +414,8 @@ def _variable_bins(variables: pd.DataFrame, n_bins: int):
             continue
         index, edges = binned
         for b in range(len(edges) - 1):
-            yield variable, x, b, index == b, edges[b], edges[b + 1]
+            if np.any(index == b):
+                yield variable, x, b, index == b, edges[b], edges[b + 1]
 
 
 def reference_classifier(seed: int = 0) -> HistGradientBoostingClassifier:
@@ -637,6 +640,8 @@ def compute_benchmark(signals: SignalSet, labels: pd.DataFrame, *, n_jobs: int =
         raise InputError(f"cross-validation needs >= 2 folds, got {n_splits}")
     if n_jobs == 0:
         raise InputError("jobs must be a number of processes >= 1, or -1 for every core")
+    # each training fold's early-stopping split (10 %, stratified) needs a few of every class
+    check_held_out_conditions(labels["fault"], condition_groups(labels), 2, min_records=2 * n_splits)
     geometries = [spec.geometry for spec in specs_from_labels(labels)]
     table, kept = dataset_features(signals, labels["shaft_hz"], geometries, n_jobs=n_jobs,
                                    progress=progress, **options)

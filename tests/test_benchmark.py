@@ -2,6 +2,7 @@
 
 import json
 import re
+import warnings
 
 import numpy as np
 import pandas as pd
@@ -11,6 +12,7 @@ from sklearn.feature_selection import f_classif
 from ballpass.cli import main
 from ballpass.datasets import generate_dataset, load_config, load_dataset, specs_from_labels
 from ballpass.diagnose.benchmark import (
+    accuracy_by_condition,
     condition_groups,
     dataset_features,
     equal_count_bins,
@@ -172,6 +174,17 @@ def test_equal_count_bins_split_evenly_and_skip_missing_values():
     counts = np.bincount(index[index >= 0])
     assert counts.max() - counts.min() <= 2 and counts.sum() == 570
     assert equal_count_bins(np.full(50, 3.0), 6) is None
+
+
+def test_a_variable_of_a_few_grid_values_leaves_no_empty_bin():
+    """Three speeds in six equal-count bins: the bins between them hold nothing and are left out
+    (they gave NaN rows and numpy's 'mean of empty slice' warnings)."""
+    rpm = np.repeat([1000.0, 1500.0, 2000.0], 12)
+    truth = np.array(["outer", "inner"] * 18, dtype=object)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        table = accuracy_by_condition(truth, truth, truth, pd.DataFrame({"rpm": rpm}), ("outer", "inner"), 6)
+    assert sorted(table["x"]) == [1000.0, 1500.0, 2000.0] and (table["n"] == 12).all()
 
 
 def test_benchmark_cli_bad_input_exits_2_with_one_line(tmp_path, capsys, dataset):
