@@ -53,7 +53,7 @@ from .order_tracking import (
     speed_marks,
 )
 from .preprocess import ANALYSIS_FS_HZ, RateTooLow, rational_ratio
-from .readers import read_recording
+from .readers import MAX_SAMPLES, read_recording
 from .shaft_speed import SEARCH_MIN_HZ
 from .signal_checks import CLIPPED, WHITE_FLATNESS, check_signal, spectral_flatness
 from .speed_scaling import (
@@ -585,7 +585,13 @@ def _scaling_note(scale: float, speed: Speed, window_s: float) -> list[str]:
 
 
 def resample_to(signal: np.ndarray, fs_hz: float, target_hz: float) -> np.ndarray:
-    """``signal`` brought from ``fs_hz`` to ``target_hz`` with an anti-alias filter."""
+    """``signal`` brought from ``fs_hz`` to ``target_hz`` with an anti-alias filter; InputError
+    if that makes more samples than a recording may hold (:data:`MAX_SAMPLES`)."""
+    n_out = len(signal) * target_hz / fs_hz
+    if n_out > MAX_SAMPLES:
+        raise InputError(f"resampling {len(signal):,} samples from {fs_hz:g} Hz to {target_hz:g} Hz makes "
+                         f"{n_out:.3g}, more than a recording may hold ({MAX_SAMPLES:,}); resample to a "
+                         "lower rate")
     up, down = rational_ratio(fs_hz, target_hz)
     return resample_poly(signal, up, down) if up != down else signal
 

@@ -104,6 +104,8 @@ def _json_ready(value):
 
 def read_manifest(path: Path) -> pd.DataFrame:
     """The manifest as a DataFrame, with ``path`` resolved; InputError if it is unusable."""
+    if path.is_dir():
+        raise InputError(f"manifest {path} is a folder; give the path of a manifest CSV in it")
     if not path.is_file():
         raise InputError(f"manifest {path} not found; give the path of a manifest CSV")
     try:

@@ -233,6 +233,12 @@ def test_evaluate_on_a_simulated_manifest(tmp_path, small_model_file, capsys):
                  str(small_model_file), "--json", "--jobs", "2"]) == 0
     assert json.loads(capsys.readouterr().out) == result           # the same, in two workers
     assert main(["evaluate", "--manifest", str(tmp_path / "nope.csv")]) == 2
+    assert main(["evaluate", "--manifest", str(tmp_path), "--model", str(small_model_file)]) == 2
+    assert "is a folder" in capsys.readouterr().err
+    # counted before resampling: 1e9 Hz would make 2.2e9 samples of each 20 s record
+    assert main(["evaluate", "--manifest", str(tmp_path / "manifest.csv"), "--model",
+                 str(small_model_file), "--resample", "1e9"]) == 2
+    assert "more than a recording may hold" in capsys.readouterr().err
     # a baseline column: the healthy record as the others' baseline; a missing one is refused
     table = pd.DataFrame(rows).assign(baseline=["", "r0.csv", "r0.csv", "r0.csv"])
     table.to_csv(tmp_path / "with_baseline.csv", index=False)
