@@ -123,6 +123,11 @@ class SignalSet:
 def read_manifest(path: str | Path) -> dict:
     """The manifest of the dataset in ``path``; InputError unless it is complete."""
     layout = Layout(Path(path))
+    if not layout.root.exists():
+        raise InputError(f"dataset folder {path} not found; give a folder made by `ballpass generate`")
+    if not layout.root.is_dir():
+        raise InputError(f"{path} is a file, not a dataset folder; give the folder `ballpass generate "
+                         "--out` made")
     if not layout.manifest.is_file():
         raise InputError(f"{path} holds no manifest.json: not a ballpass dataset folder; make one "
                          "with `ballpass generate --out DIR`")

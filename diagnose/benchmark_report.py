@@ -303,9 +303,6 @@ def run_benchmark(data: str | Path, out: str | Path, *, jobs: int = 1, force: bo
         ``data`` is not a complete dataset, ``out`` is not usable, or the dataset cannot be
         benchmarked (one class, too few conditions, a rate too low for every record).
     """
-    data = Path(data)
-    if not data.is_dir():
-        raise InputError(f"dataset folder {data} not found; give a folder made by 'ballpass generate'")
     signals, labels = load_dataset(data)
     out = check_report_folder(out, force)
     bench = compute_benchmark(signals, labels, n_jobs=jobs, n_splits=n_splits, n_bins=n_bins, seed=seed,

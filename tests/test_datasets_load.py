@@ -77,6 +77,10 @@ def test_incomplete_or_foreign_folders_are_input_errors(dataset, tmp_path):
     (tmp_path / "manifest.json").write_text("{not json")
     with pytest.raises(InputError, match="cannot read"):
         load_dataset(tmp_path)
+    with pytest.raises(InputError, match="not found"):
+        load_dataset(tmp_path / "absent")
+    with pytest.raises(InputError, match="is a file, not a dataset folder"):
+        load_dataset(tmp_path / "manifest.json")
 
 
 @pytest.mark.parametrize("damage, named", [
