@@ -431,13 +431,14 @@ def _expand_patterns(paths: Sequence[Path]) -> list[Path]:
 
 
 class DiagnosisTask(NamedTuple):
-    """One recording for ``diagnose``: a file's column, its bearing and its speed (rpm, or None
-    / ``"auto"`` as given)."""
+    """One recording for ``diagnose``: a file's column, its bearing, its speed (rpm, or None
+    / ``"auto"`` as given) and notes on where the bearing came from."""
 
     path: Path
     column: str | int | None
     geometry: BearingGeometry
     rpm: float | str | None
+    notes: tuple[str, ...] = ()
 
 
 def _diagnosis_tasks(path: Path, args: argparse.Namespace, given: BearingGeometry | None,
@@ -445,19 +446,17 @@ def _diagnosis_tasks(path: Path, args: argparse.Namespace, given: BearingGeometr
     """The recordings of ``path`` to diagnose (one per signal column with ``--column all``), of
     bearing ``given`` or else the one its sidecar JSON names; InputError for what can be refused
     without reading the file."""
-    from .diagnose.diagnosis import geometry_from_metadata, sidecar_metadata, sidecar_number
+    from .diagnose.diagnosis import geometry_from_metadata, sidecar_metadata
     from .diagnose.readers import missing_file
 
-    meta = sidecar_metadata(path)
-    geometry = given or geometry_from_metadata(meta)
-    written_hz = sidecar_number(meta, "shaft_hz")
-    rpm = args.rpm if args.rpm is not None else (written_hz * 60 if written_hz is not None else None)
+    geometry = given or geometry_from_metadata(sidecar_metadata(path))
     if not path.exists():
         raise missing_file(path)
     if geometry is None:
         raise InputError(f"{path}: give the bearing with --bearing NAME or --geometry {GEOMETRY_HELP}")
+    notes = () if given else (f"bearing {geometry.name} from {path.with_suffix('.json').name}",)
     columns = _signal_columns(path, args) if every_column else [args.column]
-    return [DiagnosisTask(path, column, geometry, rpm) for column in columns]
+    return [DiagnosisTask(path, column, geometry, args.rpm, notes) for column in columns]
 
 
 def _diagnose_task(model_path: Path | None, task: DiagnosisTask, options: dict):
@@ -469,7 +468,7 @@ def _diagnose_task(model_path: Path | None, task: DiagnosisTask, options: dict):
 
     try:
         return diagnose_file(task.path, model_at(model_path), geometry=task.geometry, rpm=task.rpm,
-                             column=task.column, **options)
+                             column=task.column, notes=task.notes, **options)
     except InputError as exc:
         return exc
 
@@ -507,7 +506,8 @@ def _add_diagnose(sub) -> None:
     p = _add_command(sub, "diagnose")
     p.add_argument("files", nargs="+", type=Path, help="recordings to diagnose")
     p.add_argument("--fs", type=positive_float, default=None,
-                   help="sampling rate, Hz (when the file has no time column or header rate)")
+                   help="sampling rate, Hz: needed when the file holds none (no time column or "
+                        "header rate); given, it overrides the file's, and a note says so")
     speed = p.add_mutually_exclusive_group()
     speed.add_argument("--rpm", type=_rpm_value, default=None,
                        help="shaft speed in rpm, or 'auto' to estimate it from the signal; a speed "

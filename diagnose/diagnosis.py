@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
@@ -602,11 +602,16 @@ def diagnose_file(path: Path, model: BearingDiagnosisModel, *, geometry: Bearing
                   baseline_path: Path | None = None, baseline_fs_hz: float | None = None,
                   baseline_column: str | int | None = None, tacho: str | int | None = None,
                   pulses_per_rev: int = 1, speed_column: str | int | None = None,
-                  rate_option: str = "--fs HZ", column_option: str = "--column") -> Diagnosis:
+                  rate_option: str = "--fs HZ", column_option: str = "--column",
+                  notes: Sequence[str] = ()) -> Diagnosis:
     """Read ``path`` and :func:`diagnose_signal` it (optionally against a baseline file, whose
     rate is ``baseline_fs_hz``, else the file's own, else ``fs_hz``, and whose signal is its
     ``baseline_column``, else ``column``). ``rate_option``, ``column_option``: how the user
     gives a rate the file does not hold, and a column (for the messages refusing them).
+    ``notes``: the caller's own, reported first (e.g. where it found the bearing).
+
+    ``rpm`` None takes the speed ``ballpass simulate`` wrote in the JSON beside the file, else
+    one the file stores, and says so.
 
     With ``tacho`` (the column of a pulse train, ``pulses_per_rev`` pulses per revolution) or
     ``speed_column`` (an analog speed channel, rpm) the speed comes from that channel, ``rpm``
@@ -617,10 +622,13 @@ def diagnose_file(path: Path, model: BearingDiagnosisModel, *, geometry: Bearing
     """
     rec = _read_rated(path, fs_hz, column, rate_option, column_option)
     signal, fs, source = rec.signal, rec.fs_hz, "given"
-    if rpm is None and rec.stored_rpm is not None and rec.stored_rpm[1] > 0:
+    written_hz = sidecar_number(sidecar_metadata(path), "shaft_hz") if rpm is None else None
+    if written_hz is not None:
+        rpm, source = written_hz * 60.0, f"from {path.with_suffix('.json').name}"
+    elif rpm is None and rec.stored_rpm is not None and rec.stored_rpm[1] > 0:
         rpm, source = rec.stored_rpm[1], f"from the file's {rec.stored_rpm[0]}"
     channel = _SpeedChannel(tacho, pulses_per_rev, speed_column)
-    notes, speed_range = list(rec.notes), None
+    notes, speed_range = [*notes, *rec.notes], None
     if channel.column is not None:
         tracked, channel_notes = _order_tracked(rec, path, fs_hz, channel)
         notes += channel_notes

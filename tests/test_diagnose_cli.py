@@ -52,6 +52,13 @@ def test_simulated_file_is_diagnosed_from_its_sidecar(outer_csv, small_model_fil
     outer = next(e for e in result["evidence"] if e["family"] == "outer")
     assert outer["fundamental_hz"] == pytest.approx(107.36, abs=0.01)
     assert outer["prominence_db"] > 10
+    # both taken from the JSON beside it, and said to be (not "given")
+    sidecar = outer_csv.with_suffix(".json").name
+    assert result["shaft_source"] == f"from {sidecar}" and f"bearing 6205 from {sidecar}" in result["notes"]
+    assert diagnose_main([str(outer_csv), "--model", str(small_model_file), "--json", "--rpm", "1797",
+                          "--bearing", "6205"]) == 0
+    given = json.loads(capsys.readouterr().out)
+    assert given["shaft_source"] == "given" and not any("bearing" in n for n in given["notes"])
 
 
 def test_json_output_is_byte_identical(outer_csv, small_model_file, capsys):
@@ -384,6 +391,13 @@ def test_a_rate_too_low_says_where_it_came_from(small_model_file, tmp_path, caps
         capsys.readouterr().err)
     assert main([*base, "--fs", "1000"]) == 2
     assert "from the time column" not in capsys.readouterr().err
+    # a rate given over the time column's: one note, not one per rate
+    np.savetxt(tmp_path / "us.csv", np.column_stack([np.arange(24000) / 12000, x]), delimiter=",",
+               header="time,accel", comments="")
+    assert main(["diagnose", str(tmp_path / "us.csv"), *base[2:], "--fs", "12500", "--json"]) == 0
+    notes = json.loads(capsys.readouterr().out)["notes"]
+    assert "fs 12500 Hz as given; the file says 12000 Hz" in notes
+    assert not any("from the time column" in n for n in notes)
     matrix = tmp_path / "ms.npy"             # the same [time, accel] as an array: its time channel
     np.save(matrix, np.column_stack([np.arange(x.size) / 12.0, x]))
     assert main(["diagnose", str(matrix), *base[2:]]) == 2
