@@ -103,6 +103,10 @@ def speed_marks(speed_rpm: NDArray[np.float64], fs_hz: float, highest_rpm: float
                          f"{highest_rpm:g} rpm; check --speed-column and its unit (rpm)")
     revolutions = np.concatenate([[0.0], np.cumsum(speed_hz[1:] + speed_hz[:-1]) / (2 * fs_hz)])
     marks = np.arange(1, int(revolutions[-1] * SPEED_MARKS_PER_REV) + 1) / SPEED_MARKS_PER_REV
+    if marks.size < MIN_PULSES:
+        raise InputError(f"the speed channel turns the shaft {revolutions[-1]:.3g} times over the record "
+                         f"({marks.size} angle marks); order tracking needs at least {MIN_PULSES} marks: "
+                         "record longer, or check --speed-column and its unit (rpm)")
     return np.interp(marks, revolutions, np.arange(speed_hz.size) / fs_hz)
 
 
