@@ -75,6 +75,8 @@ _GEOMETRY_KEYS: dict[str, tuple[str, float]] = {
     "fi": ("inner_groove_curvature", 1.0),
     "fo": ("outer_groove_curvature", 1.0),
 }
+MIN_PITCH_DIAMETER_M = 1e-3
+"""Smallest pitch diameter accepted at the command line, m (miniature bearings are ~2 mm)."""
 GEOMETRY_HELP = (
     "balls=Z,d=BALL_MM,D=PITCH_MM[,angle=DEG][,Di=MM,Do=MM][,Cr=UM][,fi=r/d,fo=r/d]"
 )
@@ -137,4 +139,8 @@ def parse_geometry(text: str) -> BearingGeometry:
     missing = [k for k in ("balls", "d", "D") if _GEOMETRY_KEYS[k][0] not in values]
     if missing:
         raise InputError(f"geometry lacks {', '.join(missing)}; expected {GEOMETRY_HELP}")
+    if values["pitch_diameter_m"] < MIN_PITCH_DIAMETER_M:
+        raise InputError(f"D={values['pitch_diameter_m'] * 1e3:g} mm is smaller than any ball bearing's "
+                         f"pitch diameter ({MIN_PITCH_DIAMETER_M * 1e3:g} mm or more); the geometry is in "
+                         "mm: were the diameters given in metres?")
     return BearingGeometry(**values, name="custom")
