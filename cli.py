@@ -88,8 +88,13 @@ _COMMANDS = {
          "ballpass train --default --jobs 2 --force")),
     "evaluate": _Command(
         "diagnose every recording of a labelled manifest",
-        "Diagnose every file of a labelled manifest (file, fs_hz, rpm, fault, size_mm and the\n"
-        "geometry columns) and print the per-record table, the confusion matrix and the accuracy.",
+        "Diagnose every file of a labelled manifest and print the per-record table, the confusion\n"
+        "matrix and the accuracy. The manifest is a CSV with the columns file (relative to the\n"
+        "manifest's folder), fs_hz, rpm, fault (healthy, outer, inner, ball) and the geometry:\n"
+        "balls, ball_diameter_mm, pitch_diameter_mm, contact_angle_deg, or instead a bearing column\n"
+        "of catalogue names. Optional: size_mm, column, baseline, baseline_fs_hz. An empty fs_hz\n"
+        "is the file's own rate, an empty rpm is read from the signal (as --rpm auto), an empty\n"
+        "size_mm is not scored.",
         ("ballpass evaluate --manifest ../shared/data/real/manifest.csv --jobs 2",
          "ballpass evaluate --manifest manifest.csv --resample 9000 --json")),
     "benchmark": _Command(
@@ -160,6 +165,25 @@ def shaft_rpm(text: str) -> float:
     if value > MAX_RPM:
         raise argparse.ArgumentTypeError(f"{value:g} rpm is faster than any rolling-element bearing "
                                          f"turns; give the shaft speed in rpm, up to {MAX_RPM}")
+    return value
+
+
+def finite_float(text: str) -> float:
+    """argparse type: a finite number."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number")
+    return value
+
+
+def non_negative_float(text: str) -> float:
+    """argparse type: a finite number >= 0."""
+    value = finite_float(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be 0 or more")
     return value
 
 
@@ -243,6 +267,11 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     if samples > MAX_SAMPLES:
         raise InputError(f"--fs {args.fs:g} Hz for --duration {args.duration:g} s is {samples:.3g} samples, "
                          f"more than diagnose reads ({MAX_SAMPLES:,}); simulate a shorter record")
+    if args.fault != "none" and args.size == 0:
+        raise InputError("--size 0 mm: a defect needs a length; give --fault none for a sound bearing")
+    if args.out.suffix.lower() == ".wav" and args.fs != round(args.fs):
+        raise InputError(f"--fs {args.fs:g} Hz: a WAV file holds a whole number of samples per second; "
+                         f"give --fs {round(args.fs)} or write .csv or .npy")
     if args.plot is not None and args.plot.suffix.lower() != ".png":   # nor the recording, nor its JSON
         raise InputError(f"--plot writes a PNG; give a name ending in .png (not {args.plot})")
     return write_simulation(args, geometry)
@@ -255,12 +284,12 @@ def _add_simulate(sub) -> None:
     p.add_argument("--load", type=positive_float, default=100.0, help="radial load, N (default 100)")
     p.add_argument("--fault", choices=["none", "outer", "inner", "ball"], default="outer",
                    help="defect (default outer; none: a sound bearing, --size ignored)")
-    p.add_argument("--size", type=positive_float, default=1.0, help="defect length, mm (default 1)")
+    p.add_argument("--size", type=non_negative_float, default=1.0, help="defect length, mm (default 1)")
     p.add_argument("--depth", type=positive_float, default=0.1, help="defect depth, mm (default 0.1)")
-    p.add_argument("--angle", type=float, default=0.0,
-                   help="defect position from the load direction, degrees")
+    p.add_argument("--angle", type=finite_float, default=0.0,
+                   help="defect position from the load direction, degrees (default 0)")
     p.add_argument("--depth-model", choices=["geometric", "paper"], default="paper",
-                   help="'paper': the depth as given; 'geometric': capped at L^2/(4d)")
+                   help="'paper' (default): the depth as given; 'geometric': capped at L^2/(4d)")
     real = p.add_argument_group(
         "realism (any of these renders the housing-accelerometer chain; none: the paper's model)")
     real.add_argument("--model", choices=["2dof", "impulse"], default=None,
@@ -269,9 +298,10 @@ def _add_simulate(sub) -> None:
                       help="draw every unset effect at random (seeded) from the training ranges, the unit "
                            "(m/s^2 or g) and sensor gain too: domain-randomised, not typical levels")
     real.add_argument("--resonance", action="append", default=[], metavar="HZ[:ZETA[:GAIN]]",
-                      help="housing/sensor mode, e.g. 3000:0.05 (repeatable)")
+                      help="housing/sensor mode: centre Hz, damping ratio (default 0.05) and gain over the "
+                           "direct path far above the centre (default 1), e.g. 3000:0.05 (repeatable)")
     real.add_argument("--slip-jitter", type=float, default=None,
-                      help="rms impact-spacing jitter, fraction (0.005-0.02)")
+                      help="rms impact-spacing jitter, fraction of the spacing (0-0.1; 0.005-0.02 typical)")
     real.add_argument("--cage-slip", type=float, default=None, help="mean slip, fraction")
     real.add_argument("--speed-fluctuation", type=float, default=None,
                       help="slow shaft-speed variation, relative amplitude")
@@ -289,12 +319,15 @@ def _add_simulate(sub) -> None:
     real.add_argument("--snr", type=float, default=None, help="measurement noise SNR, dB")
     real.add_argument("--noise-colour", type=float, default=None,
                       help="noise PSD slope exponent (0 white, 1 pink)")
-    real.add_argument("--units", choices=["m/s^2", "g"], default=None, help="output unit")
+    real.add_argument("--units", choices=["m/s^2", "g"], default=None, help="output unit (default m/s^2)")
     p.add_argument("--fs", type=positive_float, default=9000.0, help="sampling rate, Hz (default 9000)")
     p.add_argument("--duration", type=positive_float, default=1.0,
                    help="record length after the start-up transient, s (default 1)")
-    p.add_argument("--seed", type=seed_value, default=0, help="seed of the initial cage phase")
-    p.add_argument("--engine", choices=["auto", "numba", "numpy", "solve_ivp"], default="auto")
+    p.add_argument("--seed", type=seed_value, default=0,
+                   help="seed of every random draw: the initial cage phase, and with the realism "
+                        "options their noise, slip and (--realistic) every effect drawn")
+    p.add_argument("--engine", choices=["auto", "numba", "numpy", "solve_ivp"], default="auto",
+                   help="integrator of the 2-DOF model (auto: numba if installed, else numpy)")
     p.add_argument("--out", type=given_path, required=True, help="file to write: .csv/.txt, .npy or .wav")
     p.add_argument("--plot", type=given_path, default=None, help="also write a PNG of the signal")
     p.add_argument("--force", action="store_true", help="overwrite existing files")
@@ -559,7 +592,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
                          f"{out.with_suffix(MODEL_SUFFIX).name}")
     if args.default == bool(args.data):
         raise InputError("give either --data DIR (a generated set) or --default")
-    check_new_file(out, args.force or (args.default and args.out is None))
+    check_new_file(out, args.force)   # the shipped model too: a rebuild replaces it knowingly
     if args.default:
         model, report = build_default_model(n_jobs=args.jobs, progress=not args.quiet)
     else:
@@ -576,7 +609,8 @@ def _add_train(sub) -> None:
     p.add_argument("--default", action="store_true",
                    help="regenerate the default training set and rebuild the shipped model")
     p.add_argument("--out", type=given_path, default=None, help="model file to write (.skops)")
-    p.add_argument("--jobs", type=worker_count, default=1, help="parallel workers for the features")
+    p.add_argument("--jobs", type=worker_count, default=1,
+                   help="parallel workers for the features (-1: all cores)")
     p.add_argument("--force", action="store_true", help="overwrite an existing model file")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=_cmd_train)
@@ -608,8 +642,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
 def _add_evaluate(sub) -> None:
     p = _add_command(sub, "evaluate")
     p.add_argument("--manifest", type=given_path, required=True,
-                   help="CSV with file, fs_hz, rpm, fault and the geometry columns (or "
-                        "bearing); optional size_mm, column, baseline, baseline_fs_hz")
+                   help="the manifest CSV (its columns: see above)")
     p.add_argument("--resample", type=positive_float, default=None, metavar="HZ",
                    help="bring every file to this rate first (e.g. 9000)")
     p.add_argument("--rpm-auto", action="store_true",
@@ -658,7 +691,8 @@ def _add_generate(sub) -> None:
                         "rpm=uniform:600,3600, size_mm=loguniform:0.1,2, model=choice:impulse,2dof "
                         "(repeatable)")
     p.add_argument("--grid", action="append", default=[], metavar="KEY=V1,V2",
-                   help="grid the parameter over these values (repeatable; replaces n)")
+                   help="grid the parameter over these values (repeatable; the records are then the "
+                        "grid points x repeats, so --n is not given)")
     p.add_argument("--jobs", type=worker_count, default=None, help="parallel workers (-1: all cores)")
     p.add_argument("--backend", choices=["loky", "threading", "multiprocessing", "dask"],
                    default=None, help="joblib backend (dask: see --scheduler)")

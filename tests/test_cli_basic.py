@@ -37,6 +37,9 @@ def test_frequencies_custom_geometry_equals_catalogue(capsys):
     (["frequencies", "--bearing", "6205", "--rpm", "0"], "positive"),
     (["frequencies", "--bearing", "6205"], "--rpm"),
     (["frequencies", "--bearing", "6205", "--rpm", "1e300"], "up to 100000"),   # not 300 digits
+    (["frequencies", "--geometry", "balls=9,d=0.00794,D=0.03904", "--rpm", "100"],
+     "were the diameters given in metres"),
+    (["simulate", "--angle", "nan", "--out", "x.csv"], "'nan' must be a finite number"),   # not a traceback
     (["simulate", "--fault", "cracked", "--out", "x.csv"], "invalid choice"),
     (["simulate", "--fault", "none", "--rub", "loud", "--out", "x.csv"], "--rub takes LEVEL[:ORDER]"),
     (["simulate", "--fault", "none", "--rub", "1:0", "--out", "x.csv"], "rub_order"),
@@ -133,6 +136,8 @@ def test_simulate_into_missing_folder_is_refused(tmp_path):
     (["--snr", "1e6"], "snr_db must be a number up to 300 dB"),
     (["--resonance", "1e8"], "over 10 times the sampling rate"),      # not 33000-fold oversampling
     (["--rub", "1e308"], "rub_level must lie between 0 and 1e+06"),   # not an infinite record
+    (["--size", "0"], "a defect needs a length"),
+    (["--out", "x.wav", "--fs", "12345.6"], "give --fs 12346"),         # the header would say 12346
     (["--plot", "x.csv"], "give a name ending in .png"),     # would write over the recording
     (["--plot", "x.json"], "give a name ending in .png"),    # or over its JSON
 ])
@@ -164,6 +169,9 @@ def test_simulate_writes_the_format_its_extension_names(tmp_path):
     result = run("simulate", "--out", str(tmp_path / "x.mat"))
     assert result.returncode == 2 and "--out must end in .csv, .txt, .npy, .wav" in result.stderr
     assert not (tmp_path / "x.mat").exists() and not (tmp_path / "x.json").exists()
+    # --size is ignored for a sound bearing, 0 included, as its help says
+    assert main(["simulate", "--fault", "none", "--size", "0", "--duration", "0.2",
+                 "--out", str(tmp_path / "sound.npy")]) == 0
 
 
 def test_a_closed_pipe_ends_quietly():
