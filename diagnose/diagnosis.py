@@ -41,7 +41,7 @@ from .band_tones import dominant_tones, without_tones
 from .clean_stretch import Spoiled, left_out, overlaps, spoiled_stretches
 from .electrical_lines import line_frequency_of, line_frequency_tones
 from .fault_bands import check_races_apart
-from .features import FeatureOptions, envelope_evidence, extract_features
+from .features import FeatureOptions, envelope_evidence, extract_features, top_line_order
 from .looseness import looseness_warning
 from .model import IMPULSIVENESS_COLUMN, MIN_CONFIDENCE, BearingDiagnosisModel
 from .novelty import novelty
@@ -52,9 +52,9 @@ from .order_tracking import (
     pulse_times,
     speed_marks,
 )
-from .preprocess import ANALYSIS_FS_HZ, RateTooLow, rational_ratio
+from .preprocess import ANALYSIS_FS_HZ, RateTooLow, check_rate, rational_ratio, required_rate_hz
 from .readers import MAX_SAMPLES, read_recording
-from .shaft_speed import SEARCH_MIN_HZ
+from .shaft_speed import SEARCH_MIN_HZ, SPEED_TOLERANCE
 from .signal_checks import CLIPPED, WHITE_FLATNESS, check_signal, spectral_flatness
 from .speed_scaling import (
     BandShift,
@@ -153,6 +153,7 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     window_s = float(model.metadata_["record_duration_s"])
     check_races_apart(geometry, FeatureOptions().slip_tolerance)
     warnings = check_signal(signal, fs_hz, min_duration_s=min(window_s, 0.5))
+    _check_rate_for_any_speed(fs_hz, rpm, geometry)
     signal, spoiled = _spoiled_left_out(signal, fs_hz, rpm, min(window_s, 0.5))
     speed = resolve_speed(signal, fs_hz, rpm, speed_source, speed_range_hz, geometry)
     if rpm == "auto" and not spoiled.stretches:    # looked for in turns of the slowest shaft searched
@@ -582,6 +583,19 @@ def _scaling_note(scale: float, speed: Speed, window_s: float) -> list[str]:
     return [f"the shaft is too {limit}: analysed time-scaled by {scale:.3g}, as at "
             f"{speed.shaft_hz * scale * 60:.0f} rpm (every line keeps its order; frequencies are "
             f"given in real Hz){covered}"]
+
+
+def _check_rate_for_any_speed(fs_hz: float, rpm: float | str | None, geometry: BearingGeometry) -> None:
+    """RateTooLow before the speed is read if ``fs_hz`` cannot show the fault lines even at the
+    slowest speed it may be read as (the given rpm less the search tolerance, or the slowest
+    shaft ``--rpm auto`` searches); the check after the speed step is the exact one."""
+    if rpm is None:
+        return          # refused by the speed step, with the options to give it
+    top, fix = top_line_order(geometry), "record at that rate or higher"
+    if rpm == "auto":
+        check_rate(fs_hz, top * SEARCH_MIN_HZ, "sampling rate", fix)
+    elif fs_hz < required_rate_hz(top * float(rpm) / 60.0 * (1 - SPEED_TOLERANCE)):
+        check_rate(fs_hz, top * float(rpm) / 60.0, "sampling rate", fix)   # told for the rpm given
 
 
 def resample_to(signal: np.ndarray, fs_hz: float, target_hz: float) -> np.ndarray:

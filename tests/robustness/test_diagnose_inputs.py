@@ -187,7 +187,7 @@ ARGUMENT_CASES = {
     "rpm negative": (dict(rpm=-1797), ["--rpm", "must be a positive number"]),
     "rpm text": (dict(rpm="fast"), ["--rpm", "'fast' is not a number"]),
     "rpm nan": (dict(rpm="nan"), ["--rpm", "must be a positive number"]),
-    "rpm absurd": (dict(rpm=1e7), ["1e+07 rpm is not plausible", "0 < rpm <= 100000"]),
+    "rpm absurd": (dict(rpm=1e7), ["--rpm", "1e+07 rpm is faster than any", "up to 100000"]),
     "rpm too fast for the rate": (dict(rpm=60000), ["12000 Hz is too low", "needs at least"]),
     "rpm too slow for the record": (dict(rpm=20), ["at 20 rpm", "too close to separate",
                                                    "windows of", "record at least that long"]),
@@ -198,6 +198,9 @@ ARGUMENT_CASES = {
     "rate zero": (dict(fs=0), ["--fs", "must be a positive number"]),
     "rate text": (dict(fs="12k"), ["--fs", "'12k' is not a number"]),
     "absurd rate": (dict(fs=1e9), ["too short", "record longer"]),
+    # refused for the fault lines, not for an empty stretch the speed step was given
+    "rate far too low": (dict(fs=0.01), ["0.01 Hz is too low", "needs at least 3532 Hz"]),
+    "rate far too low, speed unknown": (dict(fs=0.01, rpm="auto"), ["0.01 Hz is too low", "needs at least"]),
 }
 
 
@@ -372,9 +375,9 @@ def test_unreadable_manifest_is_one_line(content, fragment, tmp_path, small_mode
 
 
 def test_missing_manifest_is_one_line(tmp_path, small_model_file, capsys):
-    for manifest in (tmp_path / "absent.csv", tmp_path):
+    for manifest, problem in ((tmp_path / "absent.csv", "not found"), (tmp_path, "is a folder")):
         assert_refused(*run(["evaluate", "--manifest", manifest, "--model", small_model_file], capsys),
-                       "not found", "manifest CSV")
+                       problem, "manifest CSV")
 
 
 def test_a_refused_recording_is_kept_as_refused(files, small_model_file, capsys):
