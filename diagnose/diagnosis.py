@@ -589,7 +589,7 @@ def _check_rate_for_any_speed(fs_hz: float, rpm: float | str | None, geometry: B
     """RateTooLow before the speed is read if ``fs_hz`` cannot show the fault lines even at the
     slowest speed it may be read as (the given rpm less the search tolerance, or the slowest
     shaft ``--rpm auto`` searches); the check after the speed step is the exact one."""
-    if rpm is None:
+    if rpm is None or (rpm != "auto" and not 0 < float(rpm) <= MAX_RPM):
         return          # refused by the speed step, with the options to give it
     top, fix = top_line_order(geometry), "record at that rate or higher"
     if rpm == "auto":
