@@ -39,8 +39,19 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..simulate.catalogue import CATALOGUE
+from ..simulate.dynamics import MAX_LOAD_N
 from ..simulate.records import MAX_GAIN, MAX_LEVEL, MAX_SNR_DB, MAX_SPIKE_RATE_HZ, MIN_GAIN
-from .distributions import Distribution, Kind, Value, parse, parse_text, scalar, scalar_text
+from .distributions import (
+    Distribution,
+    Kind,
+    LogUniform,
+    Uniform,
+    Value,
+    parse,
+    parse_text,
+    scalar,
+    scalar_text,
+)
 from .grid import Grid
 
 FAULTS = ("healthy", "outer", "inner", "ball")
@@ -59,12 +70,25 @@ class Parameter:
     defect: bool = False          # only faulty records use it
     also: tuple[float, ...] = ()   # allowed besides the interval (inf: no noise)
 
+    def check_distribution(self, key: str, dist: Distribution) -> None:
+        """InputError unless every value ``dist`` draws is allowed: a range only between the
+        interval's values (not to a value allowed only by itself, nor between listed ones)."""
+        ranged = isinstance(dist, Uniform | LogUniform)
+        if ranged and self.names:
+            raise InputError(f"{key} takes only {self._listed()}: give one of them, or choice:V1,V2")
+        for value in dist.support():
+            if ranged and value in self.also:
+                raise InputError(f"{key}: {value:g} cannot end a range; give it alone, or in a choice")
+            self.check(key, value)
+
+    def _listed(self) -> str:
+        return ", ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in self.names)
+
     def check(self, key: str, value: Value) -> None:
         """InputError unless ``value`` is allowed."""
         if self.names:
             if value not in self.names:
-                raise InputError(f"{key}: unknown value {value!r}; use one of "
-                                 f"{', '.join(f'{v:g}' if isinstance(v, float) else v for v in self.names)}")
+                raise InputError(f"{key}: unknown value {value!r}; use one of {self._listed()}")
             return
         if value in self.also:
             return
@@ -84,7 +108,7 @@ PARAMETERS: dict[str, Parameter] = {
     "contact_angle_deg": Parameter("float", 0.0, 45.0),
     "clearance_um": Parameter("float", 0.0, 1000.0),
     "rpm": Parameter("float", 0.0, 1e6, open_low=True),
-    "load_n": Parameter("float", 0.0, 1e7, open_low=True),
+    "load_n": Parameter("float", 0.0, MAX_LOAD_N, open_low=True),
     "model": Parameter("str", names=("impulse", "2dof")),
     "depth_model": Parameter("str", names=("geometric", "paper")),
     "mass_kg": Parameter("float", 0.0, 1e4, open_low=True),
@@ -187,13 +211,23 @@ class DatasetConfig:
         if missing:
             raise InputError(f"parameters missing: {', '.join(missing)}")
         for key, dist in self.params.items():
-            for value in dist.support():
-                PARAMETERS[key].check(key, value)
+            PARAMETERS[key].check_distribution(key, dist)
         for key in _BELOW_NYQUIST:
             self._check_below_nyquist(key, self.params[key].support())
         for key, values in self.grid.items():
             self._check_grid_values(key, values)
         self._check_classes()
+        self._check_chunk_memory()
+
+    def _check_chunk_memory(self) -> None:
+        """InputError if the largest chunk would take over MAX_CHUNK_SAMPLES samples to render."""
+        records = min(self.chunk_size, self.n_records)
+        gigabytes = records * self.n_samples * RENDER_BYTES_PER_SAMPLE / 1e9
+        if records * self.n_samples > MAX_CHUNK_SAMPLES:
+            raise InputError(f"chunks of {records} records of {self.n_samples} samples would each take "
+                             f"{gigabytes:.2g} GB of memory to render, over "
+                             f"{MAX_CHUNK_SAMPLES * RENDER_BYTES_PER_SAMPLE / 1e9:.2g} GB; give "
+                             f"chunk_size (--chunk-size) {int(MAX_CHUNK_SAMPLES // self.n_samples)} or less")
 
     def _check_settings(self) -> None:
         positive_ints = {"seed": (self.seed, 0), "chunk_size": (self.chunk_size, 1),
@@ -222,12 +256,6 @@ class DatasetConfig:
             raise InputError(f"a record of {self.duration_s:g} s at {self.fs_hz:g} Hz is {samples:.3g} "
                              f"samples, more than one chunk holds ({MAX_CHUNK_SAMPLES:.0e}); shorten "
                              "duration_s (--duration)")
-        if self.chunk_size * samples > MAX_CHUNK_SAMPLES:
-            raise InputError(f"chunks of {self.chunk_size} records of {round(samples)} samples would "
-                             f"each take {self.chunk_size * samples * RENDER_BYTES_PER_SAMPLE / 1e9:.2g} "
-                             "GB of memory to render, over "
-                             f"{MAX_CHUNK_SAMPLES * RENDER_BYTES_PER_SAMPLE / 1e9:.2g} GB; give chunk_size "
-                             f"(--chunk-size) {int(MAX_CHUNK_SAMPLES // round(samples))} or less")
 
     def _check_below_nyquist(self, key: str, values: Sequence[Value]) -> None:
         top = max(values)

@@ -56,6 +56,8 @@ DEFECT_CODES: dict[str, int] = {"none": 0, "outer": 1, "inner": 2, "ball": 3}
 
 PAPER_ROTOR_MASS_KG = 3.0
 PAPER_DAMPING_N_S_PER_M = 200.0
+MAX_LOAD_N = 1e7
+"""Largest radial load accepted, N (10 MN: beyond any rolling-element bearing's rating)."""
 PAPER_INITIAL_DISPLACEMENT_M = 1e-6
 MAX_SLIP_JITTER = 0.1
 """Largest slip jitter accepted (fraction of the ball spacing); beyond it balls would collide."""
@@ -182,8 +184,8 @@ class BearingCase:
     def __post_init__(self) -> None:
         if not (math.isfinite(self.shaft_hz) and self.shaft_hz > 0):
             raise InputError(f"shaft speed must be positive, got {self.shaft_hz * 60:g} rpm")
-        if not (math.isfinite(self.load_n) and self.load_n > 0):
-            raise InputError(f"radial load must be positive, got {self.load_n:g} N")
+        if not 0 < self.load_n <= MAX_LOAD_N:
+            raise InputError(f"radial load must lie between 0 and {MAX_LOAD_N:g} N, got {self.load_n:g} N")
         if not (self.mass_kg > 0 and self.damping_n_s_per_m >= 0):
             raise InputError("rotor mass must be positive and damping non-negative")
         self._check_defect_fits()

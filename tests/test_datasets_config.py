@@ -135,12 +135,14 @@ def test_grid_from_command_line():
     ("n = 5\n", {"params": ["rpm"]}, "KEY=VALUE"),
     ("n = 5\n", {"params": ["rpm=uniform:1,x"]}, "not a number"),
     ("n = 5\nduration_s = 1e6\n", {}, "9e+09 samples, more than one chunk holds"),
-    ("n = 5\nduration_s = 10\nfs_hz = 25600\n", {}, "give chunk_size (--chunk-size) 78 or less"),
+    ("n = 500\nduration_s = 10\nfs_hz = 25600\n", {}, "give chunk_size (--chunk-size) 78 or less"),
     ("n = 5\n", {"params": ["gain=1e308"]}, "gain: 1e+308 is outside"),
     ("n = 5\n", {"params": ["rub_level=1e308"]}, "rub_level: 1e+308 is outside"),
     ("n = 5\n", {"params": ["snr_db=1e6"]}, "snr_db: 1e+06 is outside"),
     ("n = 5\n", {"params": ["spike_rate_hz=1e9"]}, "spike_rate_hz"),
     ("n = 5\n", {"params": ["line_frequency_hz=55"]}, "use one of 0, 50, 60"),
+    ("n = 5\n", {"params": ["line_frequency_hz=uniform:50,60"]}, "takes only 0, 50, 60"),   # 55.3 Hz drawn
+    ("n = 5\n", {"params": ["snr_db=uniform:0,inf"]}, "inf cannot end a range"),          # overflowed
     ("n = 5\n", {"params": ["rpm=1000", "rpm = 2000"]}, "--set gives rpm twice"),
     ("n = 5\n", {"grid": ["rpm=1000", "rpm=2000,3000"]}, "--grid gives rpm twice"),
     ("n = 5\n", {"classes": "outer=1,inner=1,outer=2"}, "--classes gives outer twice"),
@@ -157,6 +159,11 @@ def test_a_binary_file_is_not_taken_for_toml(tmp_path):
     path.write_bytes(b"\xff\xfe\x00n = 5\x80")
     with pytest.raises(InputError, match="not a TOML text file"):
         load_config(path)
+
+
+def test_a_few_long_records_fit_in_one_chunk():
+    """The bound is on the records a chunk holds: 5 of 256 000 samples are 1.3 M, not 256 x."""
+    assert load_config(n=5, fs_hz=25600, duration_s=10).n_chunks == 1
 
 
 def test_no_noise_at_all_is_allowed():
