@@ -59,6 +59,9 @@ from .held_out import check_held_out_conditions
 from .rules import rule_diagnosis
 
 CLASS_ORDER = ("healthy", "outer", "inner", "ball")
+MIN_RECORDS_PER_CLASS = 5
+"""Records of each class a benchmark needs: every training fold's early-stopping split (10 %,
+stratified) must keep two of each class, whatever the number of folds."""
 """Classes in the order of every table and figure."""
 
 KEY_FEATURES = (*(f"{f}_clean_dominance_db" for f in FAULT_FAMILIES),
@@ -640,8 +643,7 @@ def compute_benchmark(signals: SignalSet, labels: pd.DataFrame, *, n_jobs: int =
         raise InputError(f"cross-validation needs >= 2 folds, got {n_splits}")
     if n_jobs == 0:
         raise InputError("jobs must be a number of processes >= 1, or -1 for every core")
-    # each training fold's early-stopping split (10 %, stratified) needs a few of every class
-    check_held_out_conditions(labels["fault"], condition_groups(labels), 2, min_records=2 * n_splits)
+    check_held_out_conditions(labels["fault"], condition_groups(labels), 2, min_records=MIN_RECORDS_PER_CLASS)
     geometries = [spec.geometry for spec in specs_from_labels(labels)]
     table, kept = dataset_features(signals, labels["shaft_hz"], geometries, n_jobs=n_jobs,
                                    progress=progress, **options)

@@ -28,10 +28,12 @@ def check_held_out_conditions(fault: Sequence[str], groups: Sequence, n_folds: i
         raise InputError("the set needs at least two fault types")
     if counts.min() < min_records:
         raise InputError(f"the set holds only {counts.min()} {counts.idxmin()} record(s); each fault type "
-                         f"needs at least {min_records} to hold conditions out (generate more with --n)")
+                         f"needs at least {min_records} to hold conditions out (generate more: --n, or "
+                         "repeats with a grid)")
     per_type = table.groupby("fault")["condition"].nunique()
     n_conditions = table["condition"].nunique()
     if per_type.min() < 2 or n_conditions < n_folds:
         raise InputError(f"the set's {per_type.idxmin()} records span {per_type.min()} condition(s), of "
                          f"{n_conditions} in all; holding conditions out needs 2 of each fault type and "
-                         f"{n_folds} in all: grid more values, or sample at random with --n")
+                         f"{n_folds} in all: grid more values (raising repeats adds none), or sample at "
+                         "random with --n")
