@@ -161,8 +161,9 @@ def load_dataset(path: str | Path) -> tuple[SignalSet, pd.DataFrame]:
     signals = SignalSet(path, manifest)
     layout = Layout(Path(path))
     chunk_size, (n_records, n_samples) = int(manifest["chunk_size"]), signals.shape
-    damaged = [layout.chunk_signals(c) for c in range(signals.n_chunks)
-               if not storage.chunk_done(layout, c, (min(chunk_size, n_records - c * chunk_size), n_samples))]
+    shapes = [(min(chunk_size, n_records - c * chunk_size), n_samples) for c in range(signals.n_chunks)]
+    damaged = [layout.chunk_signals(c) for c, shape in enumerate(shapes)
+               if not storage.signals_whole(layout, c, shape)]
     if not layout.labels.is_file():
         damaged.insert(0, layout.labels)
     if damaged:

@@ -152,8 +152,11 @@ def open_chunk(layout: Layout, chunk: int) -> np.ndarray:
 
 def chunk_done(layout: Layout, chunk: int, shape: tuple[int, int]) -> bool:
     """Whether ``chunk`` is stored whole: labels present and signals of ``shape``, float32."""
-    if not (layout.chunk_labels(chunk).is_file() and layout.chunk_signals(chunk).is_file()):
-        return False
+    return layout.chunk_labels(chunk).is_file() and signals_whole(layout, chunk, shape)
+
+
+def signals_whole(layout: Layout, chunk: int, shape: tuple[int, int]) -> bool:
+    """Whether the signals of ``chunk`` are stored, of ``shape`` and float32."""
     try:
         stored = open_chunk(layout, chunk)
     except (OSError, ValueError):

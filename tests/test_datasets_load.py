@@ -93,6 +93,8 @@ def test_a_missing_or_cut_file_is_named_and_regenerating_restores_it(dataset, tm
     """Not a FileNotFoundError from deep in the training: the file, and how to get it back."""
     root = tmp_path / "set"
     shutil.copytree(dataset[0], root)
+    (root / "labels" / "chunk-00002.csv").unlink()     # not read once merged: no matter
+    assert load_dataset(root)[0].shape == dataset[1].shape
     damage(root)
     with pytest.raises(InputError, match=f"{named} missing or damaged; run the same generate command"):
         load_dataset(root)
