@@ -136,7 +136,7 @@ def read_recording(path: str | Path, *, fs_hz: float | None = None, column: str 
     else:
         found = read_text_table(path, column=column, fs_given=fs_hz is not None, max_samples=max_samples,
                                 max_bytes=max_text_bytes)
-    fs, fs_notes = _resolve_fs(path, fs_hz, found.fs_hz)
+    fs, fs_notes = _resolve_fs(path, fs_hz, found.fs_hz, found.fs_origin)
     return Recording(found.signal, fs, str(path), found.column, kind, (*notes, *found.notes, *fs_notes),
                      found.channels, found.stored_rpm, found.fs_origin if fs_hz is None else None)
 
@@ -195,15 +195,18 @@ def _detect_format(path: Path, head: bytes) -> tuple[str, list[str]]:
     return kind, []
 
 
-def _resolve_fs(path: Path, given: float | None, from_file: float | None) -> tuple[float | None, list[str]]:
-    """The caller's rate, else the file's (checked)."""
+def _resolve_fs(path: Path, given: float | None, from_file: float | None,
+                origin: str | None) -> tuple[float | None, list[str]]:
+    """The caller's rate, else the file's (checked), and the one note saying which was used and
+    why (the ``origin`` of the file's rate; a time channel of an array names its rate itself)."""
     if given is not None:
         if from_file is not None and not math.isclose(given, from_file, rel_tol=1e-3):
             return float(given), [f"fs {given:g} Hz as given; the file says {from_file:.6g} Hz"]
         return float(given), []
     if from_file is not None and not (math.isfinite(from_file) and from_file > 0):
         raise InputError(f"{path} gives a sampling rate of {from_file!r} Hz; give the right one with --fs")
-    return from_file, []
+    told = from_file is not None and origin is not None and origin != _TIME_CHANNEL
+    return from_file, [f"fs {from_file:.6g} Hz from {origin}"] if told else []
 
 
 # ----------------------------------------------------------------------------- arrays
@@ -322,7 +325,6 @@ def _read_wav(path: Path, column: str | int | None, max_samples: int) -> FileSig
         signal = (signal - offset) / 2.0 ** (bits - 1)
         notes.append(f"{_wav_sample_bits(path) or bits}-bit PCM scaled to full scale = 1 (relative units)")
     _refuse_nonfinite(path, signal)
-    notes.append(f"fs {fs} Hz from the WAV header")
     return FileSignal(signal, channel, float(fs), tuple(notes), channels, fs_origin="the WAV header")
 
 
@@ -364,7 +366,7 @@ def _read_mat(path: Path, column: str | int | None, max_samples: int) -> FileSig
     signal, index, channel_notes, _, time_fs_hz = _pick_channel(path, array, channel, max_samples)
     _refuse_nonfinite(path, signal)
     notes += channel_notes
-    stored_fs = _mat_fs(path, entries, load, notes)
+    stored_fs = _mat_fs(path, entries, load)
     fs_hz, fs_origin = ((stored_fs[1], f"the variable {stored_fs[0]}") if stored_fs else
                         (time_fs_hz, _TIME_CHANNEL if time_fs_hz else None))
     speed = _mat_scalar(path, entries, load, lambda name: name.lower().endswith("rpm"))
@@ -514,7 +516,6 @@ def _read_tdms(path: Path, column: str | int | None, max_samples: int) -> FileSi
     fs_hz = None
     if isinstance(step, numbers.Real) and step > 0:
         fs_hz = 1.0 / float(step)
-        notes.append(f"fs {fs_hz:.6g} Hz from the channel's wf_increment")
     return FileSignal(signal, name, fs_hz, tuple(notes), _channel_names(candidates),
                       fs_origin="the channel's wf_increment" if fs_hz else None)
 
@@ -602,13 +603,10 @@ def _names_part(variable: str, part: str) -> bool:
     return variable.endswith((f".{part}", f"/{part}", f"_{part}")) or f"({part})" in variable
 
 
-def _mat_fs(path: Path, entries, load, notes: list[str]) -> tuple[str, float] | None:
+def _mat_fs(path: Path, entries, load) -> tuple[str, float] | None:
     """The variable and sampling rate (Hz) stored in a scalar such as ``fs`` or ``Fs``, if there
     is one."""
-    found = _mat_scalar(path, entries, load, lambda name: name.lower() in _MAT_FS_NAMES)
-    if found is not None:
-        notes.append(f"fs {found[1]:.6g} Hz from the variable {found[0]}")
-    return found
+    return _mat_scalar(path, entries, load, lambda name: name.lower() in _MAT_FS_NAMES)
 
 
 def _mat_scalar(path: Path, entries, load, wanted) -> tuple[str, float] | None:

@@ -648,8 +648,6 @@ def _fs_from_time(path: Path, layout: _Layout, time_s: np.ndarray, name: str, fs
             problem, row = (f"drifts by up to {drift.max():.2g} samples from a uniform grid",
                             int(np.argmax(drift)))
     if problem is None:
-        if not fs_given:   # else the given rate is used, and the reader compares the two
-            notes.append(f"fs {fs_hz:.6g} Hz from the time column {name!r}")
         return float(fs_hz)
     where = f"at line {_line_of_row(path, layout, row)}"
     if fs_given:
