@@ -163,8 +163,8 @@ def shaft_rpm(text: str) -> float:
     """argparse type: a shaft speed, rpm, above 0 and up to :data:`MAX_RPM`."""
     value = positive_float(text)
     if value > MAX_RPM:
-        raise argparse.ArgumentTypeError(f"{value:g} rpm is faster than any rolling-element bearing "
-                                         f"turns; give the shaft speed in rpm, up to {MAX_RPM}")
+        raise argparse.ArgumentTypeError(f"{value:g} rpm is faster than any rolling-element bearing is "
+                                         f"rated for; give the shaft speed in rpm, up to {MAX_RPM}")
     return value
 
 

@@ -49,6 +49,9 @@ from .sampling import label_columns, label_row, record_spec
 from .storage import Layout
 
 BACKENDS = ("loky", "threading", "multiprocessing", "dask")
+LABEL_BYTES_PER_RECORD = 3000
+"""Disk a record's labels take, bytes: its rows in the chunk CSV and in labels.csv (about 1 kB
+each with the default ranges), with room for more resonances and tones."""
 
 
 @dataclass(frozen=True)
@@ -160,14 +163,17 @@ def prepare_output(config: DatasetConfig, root: Path, force: bool) -> Layout:
 def check_free_space(config: DatasetConfig, root: Path) -> None:
     """InputError unless the disk of ``root`` has room for the signals of ``config`` (the
     chunks already in ``root`` count as room: kept when resuming, deleted when replaced)."""
-    needed = config.n_records * config.n_samples * np.dtype(storage.SIGNAL_DTYPE).itemsize
+    per_record = config.n_samples * np.dtype(storage.SIGNAL_DTYPE).itemsize + LABEL_BYTES_PER_RECORD
+    needed = config.n_records * per_record
     existing = Layout(root).stored_bytes()
     folder = next(p for p in (root, *root.parents) if p.exists())
     free = shutil.disk_usage(folder).free
     if needed > free + existing:
+        counted = f", counting the {existing / 1e9:.3g} GB of chunks already there" if existing else ""
         raise InputError(f"{config.n_records} records of {config.n_samples} samples need "
-                         f"{needed / 1e9:.3g} GB, and {folder} has {(free + existing) / 1e9:.3g} GB free; "
-                         "lower --n or --duration, or choose another disk")
+                         f"{needed / 1e9:.3g} GB, and {folder} has {(free + existing) / 1e9:.3g} GB free"
+                         f"{counted}; free some space, choose another disk, or make a smaller set "
+                         "(--n, --duration)")
 
 
 def check_backend(backend: str | None, scheduler: str | None) -> None:

@@ -102,6 +102,10 @@ def speed_marks(speed_rpm: NDArray[np.float64], fs_hz: float, highest_rpm: float
         raise InputError(f"the speed channel reaches {speed_hz.max() * 60:.4g} rpm, above a plausible "
                          f"{highest_rpm:g} rpm; check --speed-column and its unit (rpm)")
     revolutions = np.concatenate([[0.0], np.cumsum(speed_hz[1:] + speed_hz[:-1]) / (2 * fs_hz)])
+    if revolutions[-1] * SPEED_MARKS_PER_REV > speed_hz.size:
+        raise InputError(f"the speed channel reaches {speed_hz.max() * 60:.4g} rpm, faster than {fs_hz:g} Hz "
+                         f"sampling follows (a turn in under {SPEED_MARKS_PER_REV} samples); check "
+                         "--speed-column and its unit (rpm)")
     marks = np.arange(1, int(revolutions[-1] * SPEED_MARKS_PER_REV) + 1) / SPEED_MARKS_PER_REV
     if marks.size < MIN_PULSES:
         raise InputError(f"the speed channel turns the shaft {revolutions[-1]:.3g} times over the record "

@@ -6,8 +6,8 @@ from dataclasses import asdict, dataclass
 
 from .geometry import BearingGeometry
 
-MAX_RPM = 100_000
-"""Fastest shaft speed accepted, rpm (beyond any rolling-element bearing's rating)."""
+MAX_RPM = 1_000_000
+"""Fastest shaft speed accepted, rpm (dental-turbine and spindle bearings reach about 500000)."""
 
 
 @dataclass(frozen=True)

@@ -22,6 +22,12 @@ def test_frequencies_json_matches_paper(capsys):
     assert data["hz"]["bpfi"] == pytest.approx(88.19, abs=0.01)
 
 
+def test_a_miniature_high_speed_bearing_is_accepted(capsys):
+    """A dental-turbine bearing (3.2 mm pitch, 300000 rpm): neither in metres nor implausible."""
+    assert main(["frequencies", "--geometry", "balls=7,d=0.794,D=3.2", "--rpm", "300000", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["hz"]["shaft"] == pytest.approx(5000.0)
+
+
 def test_frequencies_custom_geometry_equals_catalogue(capsys):
     main(["frequencies", "--bearing", "6205", "--rpm", "1797", "--json"])
     by_name = json.loads(capsys.readouterr().out)
@@ -36,7 +42,7 @@ def test_frequencies_custom_geometry_equals_catalogue(capsys):
     (["frequencies", "--geometry", "balls=30,d=8,D=39", "--rpm", "100"], "do not fit"),
     (["frequencies", "--bearing", "6205", "--rpm", "0"], "positive"),
     (["frequencies", "--bearing", "6205"], "--rpm"),
-    (["frequencies", "--bearing", "6205", "--rpm", "1e300"], "up to 100000"),   # not 300 digits
+    (["frequencies", "--bearing", "6205", "--rpm", "1e300"], "up to 1000000"),   # not 300 digits
     (["frequencies", "--geometry", "balls=9,d=0.00794,D=0.03904", "--rpm", "100"],
      "were the diameters given in metres"),
     (["simulate", "--angle", "nan", "--out", "x.csv"], "'nan' must be a finite number"),   # not a traceback

@@ -141,10 +141,10 @@ def test_a_set_larger_than_the_free_disk_is_refused_before_any_file(monkeypatch,
     target = tmp_path / "huge"
     usage = shutil.disk_usage(tmp_path)
     monkeypatch.setattr(shutil, "disk_usage", lambda path: usage._replace(free=10_000))
-    with pytest.raises(InputError, match=r"11 records of 900 samples need 3\.96e-05 GB.*lower --n"):
+    with pytest.raises(InputError, match=r"11 records of 900 samples need 7\.26e-05 GB.*smaller set"):
         generate_dataset(small_config(), target)
     assert not target.exists()
-    monkeypatch.setattr(shutil, "disk_usage", lambda path: usage._replace(free=40_000))
+    monkeypatch.setattr(shutil, "disk_usage", lambda path: usage._replace(free=80_000))
     generate_dataset(small_config(), target)
     assert load_dataset(target)[0].shape[0] == 11
 

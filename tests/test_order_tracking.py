@@ -239,6 +239,9 @@ def test_speed_marks_integrate_a_speed_channel():
     # not a speed in rpm (a channel of 1e9 would need 8 GB of marks): refused before they are counted
     with pytest.raises(InputError, match=r"reaches 1e\+09 rpm, above a plausible 100000 rpm"):
         speed_marks(np.r_[rpm[:100], 1e9], FS, 100_000.0)
+    # a plausible speed, but faster than the samples follow: as many marks as samples at most
+    with pytest.raises(InputError, match="faster than 12000 Hz sampling follows"):
+        speed_marks(np.full(int(FS), 60_000.0), FS, 100_000.0)
     # a channel too slow to mark the record names itself, not --tacho
     with pytest.raises(InputError, match=r"turns the shaft 0\.0\d+ times .* check --speed-column"):
         speed_marks(np.full(int(FS), 1.0), FS, 100_000.0)

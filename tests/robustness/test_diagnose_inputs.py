@@ -187,7 +187,7 @@ ARGUMENT_CASES = {
     "rpm negative": (dict(rpm=-1797), ["--rpm", "must be a positive number"]),
     "rpm text": (dict(rpm="fast"), ["--rpm", "'fast' is not a number"]),
     "rpm nan": (dict(rpm="nan"), ["--rpm", "must be a positive number"]),
-    "rpm absurd": (dict(rpm=1e7), ["--rpm", "1e+07 rpm is faster than any", "up to 100000"]),
+    "rpm absurd": (dict(rpm=1e7), ["--rpm", "1e+07 rpm is faster than any", "up to 1000000"]),
     "rpm too fast for the rate": (dict(rpm=60000), ["12000 Hz is too low", "needs at least"]),
     "rpm too slow for the record": (dict(rpm=20), ["at 20 rpm", "too close to separate",
                                                    "windows of", "record at least that long"]),
