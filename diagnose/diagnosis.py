@@ -103,6 +103,14 @@ weak-fault recordings are called healthy, or wrongly, with confidence half the t
 EVIDENCE_MAX_S = 30.0
 """Length of recording whose envelope spectrum is reported as evidence (s as analysed: a
 recording time-scaled by ``s`` gives it ``EVIDENCE_MAX_S / s`` real seconds)."""
+
+
+def evidence_part(signal: np.ndarray, fs_hz: float) -> np.ndarray:
+    """The first :data:`EVIDENCE_MAX_S` of ``signal`` (at ``fs_hz`` Hz, as analysed): the part
+    the evidence is read on."""
+    return signal[:round(EVIDENCE_MAX_S * fs_hz)]
+
+
 def windows_of(signal: np.ndarray, fs_hz: float, window_s: float) -> np.ndarray:
     """Half-overlapping windows of ``window_s`` seconds, shape ``(N, T)``; the whole signal if
     it is shorter than one window."""
@@ -127,8 +135,7 @@ def _evidence(signal: np.ndarray, fs_hz: float, shaft_hz: float,
               geometry: BearingGeometry, scale: float = 1.0):
     """The envelope evidence of ``signal`` read at ``fs_hz`` and ``shaft_hz`` (Hz, time-scaled
     by ``scale``), its frequencies in real Hz, and the lines per fault family."""
-    limit = round(EVIDENCE_MAX_S * fs_hz)
-    ev = in_real_time(envelope_evidence(signal[:limit], fs_hz, shaft_hz, geometry), scale)
+    ev = in_real_time(envelope_evidence(evidence_part(signal, fs_hz), fs_hz, shaft_hz, geometry), scale)
     lines = [
         LineEvidence(fault, ev.fault_hz[family], tuple(float(h) for h in ev.harmonics_db[family]),
                      ev.clean_prominence_db[family], tuple(bool(c) for c in ev.clean_mask[family]),
@@ -188,7 +195,7 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
                  else _evidence(part, fs_read, shaft_read, geometry, scale))
     knocking = looseness_warning(ev)
     warnings += [knocking] if knocking else []
-    head = part[:round(EVIDENCE_MAX_S * fs_read)]       # what the evidence is read on
+    head = evidence_part(part, fs_read)
     span_note = _evidence_span_note(from_s, len(head) / fs_hz,
                                     len(signal) / fs_hz, call.fault_type if from_s else None)
     verdict, reasons = _checked_verdict(call.verdict, ev, lines, head, fs_hz, features,
@@ -481,7 +488,7 @@ def _line_tones_in(signal: np.ndarray, fs_hz: float, band_hz: tuple[float, float
     """Whether ``band_hz`` (Hz) of ``signal`` (at ``fs_hz``, the part the evidence is read on) holds
     the harmonics of a line frequency as tones
     (:func:`~ballpass.diagnose.electrical_lines.line_frequency_tones`)."""
-    return line_frequency_tones(signal[:round(EVIDENCE_MAX_S * fs_hz)], fs_hz, band_hz) is not None
+    return line_frequency_tones(evidence_part(signal, fs_hz), fs_hz, band_hz) is not None
 
 
 def _moved_if_clearer(signal: np.ndarray, fs_hz: float, shaft_hz: float, geometry: BearingGeometry,
