@@ -284,11 +284,12 @@ def _outcome(result: Diagnosis | str | None) -> dict:
     """The evaluation columns of one diagnosis (None: the speed could not be read, no call; a
     string: why ``diagnose`` refused the recording)."""
     if not isinstance(result, Diagnosis):
-        return {"rpm": math.nan, "verdict": UNCERTAIN if result is None else REFUSED,
+        return {"rpm": math.nan, "rpm_source": None, "verdict": UNCERTAIN if result is None else REFUSED,
                 "most_likely": "", "probability": math.nan, "predicted_size_mm": None,
                 "size_stated": False, "agreement": math.nan, "novelty": math.nan,
                 "refused_because": result}
-    return {"rpm": result.shaft_hz * 60.0, "verdict": result.verdict, "most_likely": result.fault_type,
+    return {"rpm": result.shaft_hz * 60.0, "rpm_source": result.shaft_source,
+            "verdict": result.verdict, "most_likely": result.fault_type,
             "probability": result.probability, "predicted_size_mm": result.size_mm,
             "size_stated": result.size_informative,
             "agreement": result.window_agreement,
@@ -358,9 +359,12 @@ def _size_caveat(ev: Evaluation) -> str:
 def format_evaluation(ev: Evaluation) -> str:
     """The per-record table, confusion matrix and summary as text (the reasons for refused
     recordings listed below the table)."""
-    table = ev.records.drop(columns=["size_stated", "refused_because", "bearing"])   # said below
+    said_below = ["size_stated", "refused_because", "bearing", "rpm_source"]
+    table = ev.records.drop(columns=[c for c in said_below if c in ev.records])
     if table["novelty"].isna().all():    # no baselines in this manifest
         table = table.drop(columns="novelty")
+    sources = ev.records.get("rpm_source", pd.Series([None] * len(table)))
+    read = sources.map(lambda source: isinstance(source, str) and source != "given")
     refused = ev.records[ev.records["verdict"] == REFUSED]
     per_class, per_bearing = ((t if ev.refused else t.drop(columns="refused"))
                               for t in (ev.per_class, ev.per_bearing))
@@ -369,8 +373,12 @@ def format_evaluation(ev: Evaluation) -> str:
         if column not in table:
             continue
         table[column] = table[column].map(lambda v, fmt=fmt: "" if _missing(v) else fmt.format(v))
+    table["rpm"] = [f"{rpm}*" if star else rpm for rpm, star in zip(table["rpm"], read, strict=True)]
     parts = [
         table.to_string(index=False),
+        *(["* the speed diagnose used is not the manifest's: read from the signal (an empty rpm cell or "
+           "--rpm-auto), or corrected on the shaft lines; --json gives each record's rpm_source"]
+          if read.any() else []),
         *[f"refused: {reason}" for reason in refused["refused_because"]],
         "",
         "confusion matrix (rows: truth, columns: verdict):",

@@ -286,6 +286,12 @@ def test_evaluation_says_when_the_sizes_scored_are_not_stated():
     one_size = records(True).assign(size_mm=[0.2, 0.2])
     assert format_evaluation(summarise(one_size)).rstrip().endswith(
         "size order concordance n/a (no two sizes of one type called right)")
+    # a speed read from the signal is starred and said to be; none given, no footnote
+    sourced = records(True).assign(rpm_source=["given", "estimated from the signal (shaft lines)"])
+    text = format_evaluation(summarise(sourced)).splitlines()
+    assert [line.split()[3] for line in text[1:3]] == ["1797", "1797*"]
+    assert text[3].startswith("* the speed diagnose used is not the manifest's")
+    assert "* the speed" not in format_evaluation(summarise(sourced.assign(rpm_source="given")))
 
 
 def test_evaluation_is_broken_down_per_bearing_when_it_covers_several():
