@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import NamedTuple
 
 from . import __version__
-from .errors import InputError, SeveralSignals
+from .errors import InputError, SeveralSignals, missing_file
 from .fileio import check_new_file
 from .jsontext import json_text
 from .simulate.catalogue import ALIASES, CATALOGUE, GEOMETRY_HELP, bearing_by_name, parse_geometry
@@ -481,12 +481,11 @@ def _diagnosis_tasks(path: Path, args: argparse.Namespace, given: BearingGeometr
     """The recordings of ``path`` to diagnose (one per signal column with ``--column all``), of
     bearing ``given`` or else the one its sidecar JSON names; InputError for what can be refused
     without reading the file."""
+    if not path.exists():          # before the diagnosis's imports (seconds) for a mistyped name
+        raise missing_file(path)
     from .diagnose.diagnosis import geometry_from_metadata, sidecar_metadata
-    from .diagnose.readers import missing_file
 
     geometry = given or geometry_from_metadata(sidecar_metadata(path))
-    if not path.exists():
-        raise missing_file(path)
     if geometry is None:
         raise InputError(f"{path}: give the bearing with --bearing NAME or --geometry {GEOMETRY_HELP}")
     notes = () if given else (f"bearing {geometry.name} from {path.with_suffix('.json').name}",)

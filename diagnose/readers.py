@@ -23,7 +23,7 @@ import numpy as np
 import scipy.io
 from scipy.io import wavfile
 
-from ..errors import ColumnNotFound, InputError, SeveralSignals
+from ..errors import ColumnNotFound, InputError, SeveralSignals, missing_file
 from .text_tables import FileSignal, listing, looks_like_time, read_text_table
 
 MAX_SAMPLES = 20_000_000
@@ -160,13 +160,6 @@ def _head(path: Path) -> bytes:
     if not stat.S_ISREG(info.st_mode):
         raise InputError(f"{path} is not a regular file (a device or pipe); save the recording to a file")
     raise InputError(f"{path} is empty (0 bytes); give the file that holds the recording")
-
-
-def missing_file(path: Path) -> InputError:
-    """The refusal of a file that does not exist (``-``, standard input, is not read)."""
-    if str(path) == "-":
-        return InputError("- (standard input) is not read; save the recording to a file and give its name")
-    return InputError(f"{path} does not exist; check the file name and folder")
 
 
 def _detect_format(path: Path, head: bytes) -> tuple[str, list[str]]:

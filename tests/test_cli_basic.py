@@ -3,6 +3,7 @@
 import json
 import shlex
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -203,3 +204,14 @@ def test_help_describes_the_tool_not_the_module(capsys):
         main(["diagnose", "--help"])
     text = capsys.readouterr().out
     assert "uncertain" in text and "examples:" in text and "diagnose recording.csv" in text
+
+
+def test_a_mistyped_file_name_is_refused_before_the_heavy_imports():
+    """A missing file is answered in well under a second: the diagnosis (scikit-learn, the
+    model) is not imported for it."""
+    script = ("import sys\nfrom ballpass.cli import main\n"
+              "code = main(['diagnose', 'no-such-file.csv', '--bearing', '6205', '--rpm', '1797'])\n"
+              "print(code, 'ballpass.diagnose.diagnosis' in sys.modules, 'sklearn' in sys.modules)")
+    result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert result.stdout.split() == ["2", "False", "False"], result.stderr
+    assert "no-such-file.csv does not exist" in result.stderr
