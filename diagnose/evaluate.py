@@ -206,7 +206,8 @@ def geometry_of(row: pd.Series) -> BearingGeometry:
     """The bearing geometry of a manifest row (mm, degrees in the manifest), or the catalogue
     bearing its ``bearing`` column names when the manifest has no geometry columns."""
     if "balls" not in row:
-        return bearing_by_name(str(row["bearing"]))
+        return bearing_by_name(str(row["bearing"]), otherwise="or give the geometry columns "
+                               + ", ".join(GEOMETRY_COLUMNS) + " instead")
     balls = float(row["balls"])
     return BearingGeometry(
         n_balls=int(balls) if balls.is_integer() else balls,

@@ -82,14 +82,14 @@ GEOMETRY_HELP = (
 )
 
 
-def bearing_by_name(name: str) -> BearingGeometry:
+def bearing_by_name(name: str, otherwise: str = f"or give --geometry {GEOMETRY_HELP}") -> BearingGeometry:
     """The catalogue bearing called ``name``, or the bearing of the test rig called ``name``.
 
     Case, spaces and dashes do not matter, nor a manufacturer's name, nor the seal, shield or
     clearance suffixes of a bearing designation, after a space or dash or (beginning with a
     letter) attached: "skf 6205-2RS JEM", "6205ZZ", "6205" and "CWRU" are the same bearing
     ("62052RS" is not read: 62052 with seals, or 6205-2RS?). An unknown name is refused with the
-    nearest known one.
+    nearest known one; ``otherwise`` says how else the caller may give a bearing.
     """
     known = {_squash(key): key for key in CATALOGUE} | {_squash(alias): key for alias, key in ALIASES.items()}
     words = [word for word in re.split(r"[\s\-_/,]+", name.upper()) if word and word not in _MAKERS]
@@ -104,7 +104,7 @@ def bearing_by_name(name: str) -> BearingGeometry:
     near = difflib.get_close_matches(_squash(name), known, n=1)
     raise InputError(
         f"unknown bearing {name!r}{f' (did you mean {known[near[0]]}?)' if near else ''}; known: "
-        f"{', '.join(CATALOGUE)}, or a rig: {', '.join(ALIASES)} (or give --geometry {GEOMETRY_HELP})"
+        f"{', '.join(CATALOGUE)}, or a rig: {', '.join(ALIASES)} ({otherwise})"
     )
 
 

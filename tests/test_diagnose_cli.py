@@ -266,7 +266,9 @@ def test_evaluate_on_a_simulated_manifest(tmp_path, small_model_file, capsys):
     assert [r["verdict"] for r in json.loads(capsys.readouterr().out)["records"]] == verdicts
     named.assign(bearing=["6205", "6205", "6999", "6205"]).to_csv(tmp_path / "unknown.csv", index=False)
     assert main(["evaluate", "--manifest", str(tmp_path / "unknown.csv")]) == 2
-    assert "line 4: unknown bearing '6999'" in capsys.readouterr().err
+    err = capsys.readouterr().err     # the fix a manifest can take, not the command line's --geometry
+    assert "line 4: unknown bearing '6999'" in err and "or give the geometry columns balls" in err
+    assert "--geometry" not in err
     pd.DataFrame(rows).drop(columns=geometry).to_csv(tmp_path / "neither.csv", index=False)
     assert main(["evaluate", "--manifest", str(tmp_path / "neither.csv")]) == 2
     assert "lacks the columns balls" in capsys.readouterr().err
