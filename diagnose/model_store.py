@@ -29,8 +29,9 @@ TRUSTED_TYPES = frozenset({"sklearn.ensemble._hist_gradient_boosting.predictor.T
 MODEL_SUFFIX = ".skops"
 
 
-def save_model(model: BearingDiagnosisModel, path: Path) -> None:
+def save_model(model: BearingDiagnosisModel, path: str | Path) -> None:
     """Write ``model`` to ``path`` (``.skops``) atomically."""
+    path = Path(path)
     if path.suffix != MODEL_SUFFIX:
         raise InputError(f"model files are written as {MODEL_SUFFIX}; name it e.g. model.skops")
     with atomic_path(path) as tmp:
@@ -46,8 +47,9 @@ def _is_trusted(type_name: str) -> bool:
     return type_name in TRUSTED_TYPES
 
 
-def load_model(path: Path) -> BearingDiagnosisModel:
+def load_model(path: str | Path) -> BearingDiagnosisModel:
     """Read a model written by :func:`save_model`; refuses files naming other types."""
+    path = Path(path)
     if path.is_dir():
         raise InputError(f"model file {path} is a folder; give the {MODEL_SUFFIX} file in it")
     if not path.is_file():
@@ -77,11 +79,24 @@ def default_model_path() -> Path:
     return Path(str(resources.files("ballpass.diagnose") / "models" / f"default{MODEL_SUFFIX}"))
 
 
+def model_at(path: str | Path | None) -> BearingDiagnosisModel:
+    """The model at ``path`` (None: the shipped one), loaded once per process while the file is
+    unchanged: worker processes given the path load it once, instead of receiving it pickled
+    with every task, and a file written again (a model retrained in a notebook) is read again."""
+    if path is None:
+        return load_default_model()
+    path = Path(path)
+    try:
+        stamp = path.stat()
+    except OSError:
+        return load_model(path)               # refused there, with the reason
+    return _cached_model(path.resolve(), stamp.st_mtime_ns, stamp.st_size)
+
+
 @lru_cache(maxsize=4)
-def model_at(path: Path | None) -> BearingDiagnosisModel:
-    """The model at ``path`` (None: the shipped one), loaded once per process: worker processes
-    given the path load it once, instead of receiving it pickled with every task."""
-    return load_default_model() if path is None else load_model(path)
+def _cached_model(path: Path, mtime_ns: int, size: int) -> BearingDiagnosisModel:
+    """:func:`load_model`, cached by the file's path, modification time and size."""
+    return load_model(path)
 
 
 @lru_cache(maxsize=1)
