@@ -157,6 +157,8 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     the lowest and highest speed, Hz, of a recording already order-tracked to ``rpm``, which is
     then not tracked again; ``follow_speed``: otherwise order-track it on a shaft line when its
     speed wanders, see :func:`~ballpass.diagnose.speed_source.follow_speed_changes`)."""
+    signal, baseline = np.asarray(signal), None if baseline is None else np.asarray(baseline)
+    rpm = _speed_given(rpm)
     window_s = float(model.metadata_["record_duration_s"])
     check_races_apart(geometry, FeatureOptions().slip_tolerance)
     warnings = check_signal(signal, fs_hz, min_duration_s=min(window_s, 0.5))
@@ -592,6 +594,18 @@ def _scaling_note(scale: float, speed: Speed, window_s: float) -> list[str]:
             f"given in real Hz){covered}"]
 
 
+def _speed_given(rpm: float | str | None) -> float | str | None:
+    """``rpm`` as :func:`diagnose_signal` reads it: a number, ``"auto"`` (any case), or None."""
+    if not isinstance(rpm, str):
+        return rpm
+    if rpm.strip().lower() == "auto":
+        return "auto"
+    try:
+        return float(rpm)
+    except ValueError:
+        raise InputError(f"rpm {rpm!r} is neither a speed in rpm nor 'auto'") from None
+
+
 def _check_rate_for_any_speed(fs_hz: float, rpm: float | str | None, geometry: BearingGeometry) -> None:
     """RateTooLow before the speed is read if ``fs_hz`` cannot show the fault lines even at the
     slowest speed it may be read as (the given rpm less the search tolerance, or the slowest
@@ -617,10 +631,10 @@ def resample_to(signal: np.ndarray, fs_hz: float, target_hz: float) -> np.ndarra
     return resample_poly(signal, up, down) if up != down else signal
 
 
-def diagnose_file(path: Path, model: BearingDiagnosisModel, *, geometry: BearingGeometry,
+def diagnose_file(path: str | Path, model: BearingDiagnosisModel, *, geometry: BearingGeometry,
                   rpm: float | str | None, fs_hz: float | None = None,
                   column: str | int | None = None, resample_hz: float | None = None,
-                  baseline_path: Path | None = None, baseline_fs_hz: float | None = None,
+                  baseline_path: str | Path | None = None, baseline_fs_hz: float | None = None,
                   baseline_column: str | int | None = None, tacho: str | int | None = None,
                   pulses_per_rev: int = 1, speed_column: str | int | None = None,
                   rate_option: str = "--fs HZ", column_option: str = "--column",
@@ -641,6 +655,7 @@ def diagnose_file(path: Path, model: BearingDiagnosisModel, *, geometry: Bearing
     a shaft line. Without either, a recording whose shaft lines show its speed wandering is
     order-tracked on one of them (:func:`diagnose_signal`'s ``follow_speed``).
     """
+    path, baseline_path = Path(path), None if baseline_path is None else Path(baseline_path)
     rec = _read_rated(path, fs_hz, column, rate_option, column_option)
     signal, fs, source = rec.signal, rec.fs_hz, "given"
     written_hz = sidecar_number(sidecar_metadata(path), "shaft_hz") if rpm is None else None

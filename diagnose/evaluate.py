@@ -218,7 +218,7 @@ def geometry_of(row: pd.Series) -> BearingGeometry:
     )
 
 
-def evaluate_manifest(manifest: Path, diagnose: DiagnoseFn, resample_hz: float | None = None,
+def evaluate_manifest(manifest: str | Path, diagnose: DiagnoseFn, resample_hz: float | None = None,
                       progress: bool = False, n_jobs: int = 1) -> Evaluation:
     """Diagnose every recording of ``manifest`` and compare with its label.
 
@@ -232,6 +232,7 @@ def evaluate_manifest(manifest: Path, diagnose: DiagnoseFn, resample_hz: float |
     from joblib import Parallel, delayed
     from tqdm import tqdm
 
+    manifest = Path(manifest)
     table = read_manifest(manifest)
     tasks = (delayed(_evaluate_row)(diagnose, row, index, resample_hz)
              for index, (_, row) in enumerate(table.iterrows()))

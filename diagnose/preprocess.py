@@ -132,7 +132,7 @@ def check_duration(n_samples: int, fs_hz: float, closest_spacing_hz: ArrayLike) 
 
 def rational_ratio(fs_hz: float, target_fs_hz: float) -> tuple[int, int]:
     """``(up, down)`` with ``fs_hz * up / down`` closest to ``target_fs_hz`` (small integers)."""
-    ratio = Fraction(target_fs_hz / fs_hz).limit_denominator(MAX_RESAMPLE_DENOMINATOR)
+    ratio = Fraction(float(target_fs_hz) / float(fs_hz)).limit_denominator(MAX_RESAMPLE_DENOMINATOR)
     if ratio.numerator == 0:
         raise InputError(f"cannot resample {fs_hz:g} Hz to {target_fs_hz:g} Hz")
     return ratio.numerator, ratio.denominator
