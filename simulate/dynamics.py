@@ -101,6 +101,8 @@ class Defect:
             raise InputError(f"depth model must be 'paper' or 'geometric', got {self.depth_model!r}")
         if self.location != "none" and not (self.length_m > 0 and self.depth_m > 0):
             raise InputError("a defect needs a positive length and depth")
+        if not all(map(math.isfinite, (self.length_m, self.depth_m, self.angle_rad))):
+            raise InputError("a defect's length, depth and angle must be finite numbers")
 
     def effective_depth_m(self, ball_diameter_m: float) -> float:
         """The depth the ball actually drops, m, under the chosen depth model."""
@@ -186,8 +188,10 @@ class BearingCase:
             raise InputError(f"shaft speed must be positive, got {self.shaft_hz * 60:g} rpm")
         if not 0 < self.load_n <= MAX_LOAD_N:
             raise InputError(f"radial load must lie between 0 and {MAX_LOAD_N:g} N, got {self.load_n:g} N")
-        if not (self.mass_kg > 0 and self.damping_n_s_per_m >= 0):
-            raise InputError("rotor mass must be positive and damping non-negative")
+        if not (0 < self.mass_kg < math.inf and 0 <= self.damping_n_s_per_m < math.inf):
+            raise InputError("rotor mass must be a positive number and damping a non-negative one")
+        if not math.isfinite(self.initial_phase_rad):
+            raise InputError(f"initial phase must be a finite angle, got {self.initial_phase_rad!r} rad")
         self._check_defect_fits()
         if not (0.0 <= self.cage_slip < 1.0):
             raise InputError(f"cage slip is a fraction in [0, 1), got {self.cage_slip!r}")

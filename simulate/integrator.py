@@ -12,6 +12,7 @@ Every engine runs at ``steps_per_sample * fs_hz`` internally and the acceleratio
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
@@ -165,8 +166,12 @@ def simulate(
     """
     if isinstance(cases, BearingCase):
         cases = [cases]
-    if not (fs_hz > 0 and duration_s > 0 and transient_s >= 0 and steps_per_sample >= 1):
-        raise InputError("sampling rate and duration must be positive, transient non-negative")
+    if not (0 < fs_hz < math.inf and 0 < duration_s < math.inf and 0 <= transient_s < math.inf
+            and steps_per_sample >= 1):
+        raise InputError("sampling rate and duration must be positive numbers, the transient a "
+                         "non-negative one")
+    if round(duration_s * fs_hz) < 2:
+        raise InputError(f"{duration_s:g} s at {fs_hz:g} Hz is less than two samples")
     engine = resolve_engine(engine)
     internal_fs = fs_hz * steps_per_sample
     dt = 1.0 / internal_fs

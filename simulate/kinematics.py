@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 
+from ..errors import InputError
 from .geometry import BearingGeometry
 
 MAX_RPM = 1_000_000
@@ -50,5 +51,9 @@ def fault_orders(geometry: BearingGeometry) -> FaultOrders:
 
 
 def fault_frequencies(geometry: BearingGeometry, shaft_hz: float) -> dict[str, float]:
-    """Characteristic frequencies in Hz: shaft, ftf, bpfo, bpfi, bsf, two_bsf."""
+    """Characteristic frequencies in Hz at shaft frequency ``shaft_hz`` (Hz, not rpm): shaft,
+    ftf, bpfo, bpfi, bsf, two_bsf."""
+    if not 0 < shaft_hz <= MAX_RPM / 60.0:
+        raise InputError(f"shaft frequency {shaft_hz!r} Hz is not a speed (0 < Hz <= {MAX_RPM / 60:.0f}); "
+                         "give it in Hz, rpm / 60")
     return fault_orders(geometry).in_hz(shaft_hz)

@@ -251,7 +251,7 @@ class RecordSpec:
                 raise InputError(f"{name} is a modulation depth in [0, 1], got {getattr(self, name)!r}")
         if not (math.isfinite(self.rub_order) and self.rub_order > 0):
             raise InputError(f"rub_order (impacts per shaft turn) must be positive, got {self.rub_order!r}")
-        if math.isnan(self.snr_db) or MAX_SNR_DB < self.snr_db < math.inf:
+        if math.isnan(self.snr_db) or self.snr_db == -math.inf or MAX_SNR_DB < self.snr_db < math.inf:
             raise InputError(f"snr_db must be a number up to {MAX_SNR_DB:g} dB, or inf for no noise "
                              f"(got {self.snr_db!r}); noise further down is below float precision")
         if not 0 <= self.snr_band_low_hz < self.snr_band_high_hz:
