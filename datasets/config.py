@@ -31,6 +31,7 @@ from __future__ import annotations
 import difflib
 import json
 import math
+import numbers
 import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -234,12 +235,13 @@ class DatasetConfig:
                          "repeats": (self.repeats, 1)}
         if self.n is not None:
             positive_ints["n"] = (self.n, 1)
-        for key, (value, least) in positive_ints.items():
-            if isinstance(value, bool) or not isinstance(value, int) or value < least:
+        for key, (value, least) in positive_ints.items():   # numpy integers too, stored as int
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < least:
                 raise InputError(f"{key} must be an integer >= {least}, got {value!r}")
+            object.__setattr__(self, key, int(value))
         for key in ("fs_hz", "duration_s"):
             value = getattr(self, key)
-            if isinstance(value, bool) or not isinstance(value, int | float) \
+            if isinstance(value, bool) or not isinstance(value, numbers.Real) \
                     or not (math.isfinite(value) and value > 0):
                 raise InputError(f"{key} must be a positive number, got {value!r}")
             object.__setattr__(self, key, float(value))
@@ -452,6 +454,7 @@ def load_config(
     InputError
         Unknown key, bad value or bad range, with a one-line message.
     """
+    params, grid = ([items] if isinstance(items, str) else items for items in (params, grid))   # one item
     source = "the defaults" if path is None else str(path)
     data = _merge(default_config_data(), {} if path is None else _read_toml(Path(path)), source)
     overrides = {"n": n, "seed": seed, "fs_hz": fs_hz, "duration_s": duration_s,

@@ -166,6 +166,13 @@ def test_a_few_long_records_fit_in_one_chunk():
     assert load_config(n=5, fs_hz=25600, duration_s=10).n_chunks == 1
 
 
+def test_numpy_numbers_and_a_single_override_are_taken():
+    config = load_config(n=np.int64(20), fs_hz=np.float32(12000), params="rpm=1797", grid=())
+    assert (config.n, config.fs_hz) == (20, 12000.0) and type(config.n) is int
+    assert config.params["rpm"].support() == (1797.0,)
+    assert config.canonical_json() == load_config(n=20, fs_hz=12000, params=["rpm=1797"]).canonical_json()
+
+
 def test_no_noise_at_all_is_allowed():
     assert load_config(n=3, params=["snr_db=inf"]).params["snr_db"].support() == (math.inf,)
 
