@@ -223,6 +223,12 @@ class RecordSpec:
     rub_jitter: float = 0.01
 
     def __post_init__(self) -> None:
+        for name in ("resonances", "tones", "shaft_harmonic_levels", "line_harmonic_levels"):
+            value = getattr(self, name)      # a list or an array too: stored as a tuple (hashable)
+            if isinstance(value, np.ndarray):
+                value = value.tolist()
+            if not isinstance(value, tuple | str) and np.iterable(value):
+                object.__setattr__(self, name, tuple(value))
         if self.fault not in _LOCATIONS:
             raise InputError(f"unknown fault {self.fault!r}; use one of {', '.join(_LOCATIONS)}")
         if self.model not in ("2dof", "impulse"):
@@ -378,13 +384,13 @@ def _numbered(row: Mapping[str, Any], pattern: str, first: int = 1) -> range:
 
 # ----------------------------------------------------------------------------- synthesis
 
-def synthesize(specs: Sequence[RecordSpec], fs_hz: float, duration_s: float,
+def synthesize(specs: RecordSpec | Sequence[RecordSpec], fs_hz: float, duration_s: float,
                engine: Engine = "auto") -> np.ndarray:
     """Render records.
 
     Parameters
     ----------
-    specs : sequence of RecordSpec
+    specs : RecordSpec or sequence of RecordSpec
         One per record; each is reproducible from its own ``seed`` whatever the batch.
     fs_hz : float
         Output sampling rate, Hz.
@@ -398,6 +404,8 @@ def synthesize(specs: Sequence[RecordSpec], fs_hz: float, duration_s: float,
     ndarray, shape (N, round(duration_s * fs_hz)), float64
         Housing acceleration in each record's ``units``, times its ``gain``.
     """
+    if isinstance(specs, RecordSpec):
+        specs = [specs]
     if len(specs) == 0:
         raise InputError("no records to synthesise")
     if not (math.isfinite(fs_hz) and fs_hz > 0 and math.isfinite(duration_s) and duration_s > 0):

@@ -77,3 +77,12 @@ def test_what_would_give_nan_zeros_or_an_overflow_is_refused(make):
     """Each of these gave a record of NaN or zeros, a frequency of no meaning, or an overflow."""
     with pytest.raises(InputError):
         make()
+
+
+def test_record_lists_are_taken_as_tuples_and_a_lone_spec_is_synthesised():
+    listed = RecordSpec("healthy", GEOMETRY, 30.0, shaft_harmonic_levels=[1.0, 0.5],
+                        resonances=[Resonance(3000.0, 0.05)])
+    as_array = RecordSpec("healthy", GEOMETRY, 30.0, shaft_harmonic_levels=np.array([1.0, 0.5]),
+                          resonances=(Resonance(3000.0, 0.05),))
+    assert listed == as_array and hash(listed) == hash(as_array)
+    np.testing.assert_array_equal(synthesize(listed, FS, 0.2), synthesize([as_array], FS, 0.2))
