@@ -77,3 +77,15 @@ def test_module_entry_point():
     out = subprocess.run([sys.executable, "-m", "ballpass.cli", "--help"], capture_output=True,
                          text=True, check=True)
     assert re.search(r"frequencies", out.stdout)
+
+
+def test_the_public_names_of_the_packages_load_and_are_what_they_say():
+    """Every name a package exports resolves, to a function or class of that name (not to a
+    submodule of the same name, which importing it would bind over a function)."""
+    import importlib
+
+    for package in ("ballpass.simulate", "ballpass.diagnose", "ballpass.datasets"):
+        module = importlib.import_module(package)
+        for name in module.__all__:
+            value = getattr(module, name)
+            assert getattr(value, "__name__", name) == name, (package, name, value)
