@@ -27,6 +27,8 @@ import numpy as np
 import scipy.fft as sfft
 from numpy.typing import ArrayLike, NDArray
 
+from ..errors import InputError
+
 FILTER_ORDER = 4
 """Butterworth prototype order of the demodulation band-pass (the digital filter is 2x)."""
 
@@ -112,6 +114,26 @@ def cepstral_prewhiten(x: ArrayLike, axis: int = -1) -> NDArray[np.float64]:
     return sfft.irfft(spectrum / np.maximum(magnitude, floor), n=x.shape[axis], axis=axis)
 
 
+def checked_records(x: ArrayLike, fs_hz: float, band_hz: ArrayLike | None = None) -> NDArray[np.float64]:
+    """``x`` as float records, InputError unless they are finite, ``fs_hz`` (Hz) a positive rate
+    and ``band_hz`` (Hz, shape (2,) or (N, 2)) bands within (0, fs_hz / 2) with low < high."""
+    x = np.asarray(x, dtype=float)
+    if not (np.isfinite(fs_hz) and fs_hz > 0):
+        raise InputError(f"sampling rate {fs_hz!r} Hz is not a positive number")
+    if x.ndim not in (1, 2) or x.shape[-1] < 2:
+        raise InputError(f"records must be an array (T,) or (N, T) of at least 2 samples, got shape "
+                         f"{x.shape}")
+    if not np.isfinite(x).all():
+        raise InputError("the records hold NaN or infinite values")
+    if band_hz is not None:
+        band = np.asarray(band_hz, dtype=float).reshape(-1, 2)
+        low, high = band[:, 0], band[:, 1]
+        if not (np.all(low > 0) and np.all(low < high) and np.all(high <= fs_hz / 2)):
+            raise InputError(f"bands must lie within (0, {fs_hz / 2:g}] Hz with low < high, got "
+                             f"{band.tolist()}")
+    return x
+
+
 def bandpass(x: ArrayLike, fs_hz: float, band_hz: ArrayLike, order: int = FILTER_ORDER):
     """Band-pass records, each with its own band (zero-phase Butterworth, frequency domain).
 
@@ -131,7 +153,7 @@ def bandpass(x: ArrayLike, fs_hz: float, band_hz: ArrayLike, order: int = FILTER
     ndarray
         Band-passed records, shape of ``x``.
     """
-    x = np.asarray(x, dtype=float)
+    x = checked_records(x, fs_hz, band_hz)
     n = x.shape[-1]
     band = np.asarray(band_hz, dtype=float)
     if x.ndim == 2 and band.ndim == 2:
@@ -233,12 +255,14 @@ def squared_envelope_spectrum(
     ses : ndarray, shape (N, M) or (M,)
         Amplitude of the squared envelope's spectrum (squared signal units).
     """
-    x = np.asarray(x, dtype=float)
+    x = checked_records(x, fs_hz, band_hz)
     records = np.atleast_2d(x)
     n = records.shape[-1]
     band = np.broadcast_to(np.asarray(band_hz, dtype=float), (records.shape[0], 2))
     if max_freq_hz is None:
         max_freq_hz = float(np.max(band[:, 1] - band[:, 0]))
+    if not 0 < max_freq_hz <= fs_hz / 2:
+        raise InputError(f"max_freq_hz {max_freq_hz!r} must lie within (0, {fs_hz / 2:g}] Hz")
     if prewhiten:
         records = cepstral_prewhiten(records)
     ses = band_envelope_spectra(sfft.rfft(records, axis=-1), n, fs_hz, band, max_freq_hz, order)

@@ -38,6 +38,9 @@ import scipy.fft as sfft
 from numpy.lib.stride_tricks import sliding_window_view
 from numpy.typing import ArrayLike, NDArray
 
+from ..errors import InputError
+from .envelope import checked_records
+
 WINDOW_LENGTHS = (8, 12, 16, 24, 32, 48, 64, 96, 128)
 """STFT window lengths (samples) of the kurtogram's levels."""
 
@@ -103,7 +106,10 @@ def spectral_kurtosis(
     sk : ndarray, shape (N, B)
         Spectral kurtosis (0 for Gaussian noise; 0 where a record has no content).
     """
-    x = np.asarray(x, dtype=float)
+    x = np.atleast_2d(checked_records(x, fs_hz))
+    if not 4 <= nperseg < x.shape[-1]:
+        raise InputError(f"window length {nperseg} must be 4 samples or more and shorter than the "
+                         f"records ({x.shape[-1]})")
     hop = _hop(nperseg)
     frames = sliding_window_view(x, nperseg, axis=-1)[:, ::hop, :]
     n_frames = frames.shape[1]
@@ -175,7 +181,7 @@ def kurtogram(
     -------
     Kurtogram
     """
-    x = np.atleast_2d(np.asarray(x, dtype=float))
+    x = np.atleast_2d(checked_records(x, fs_hz))
     parts = [spectral_kurtosis(x, fs_hz, n, trim_events) for n in window_lengths]
     widths = [np.full(f.size, 2.0 * fs_hz / n) for (f, _), n in zip(parts, window_lengths, strict=True)]
     width = np.concatenate(widths)

@@ -8,6 +8,8 @@ import numpy as np
 import pytest
 
 from ballpass.diagnose.diagnosis import diagnose_file, diagnose_signal
+from ballpass.diagnose.envelope import bandpass, squared_envelope_spectrum
+from ballpass.diagnose.kurtogram import kurtogram, spectral_kurtosis
 from ballpass.diagnose.model_store import load_model, model_at, save_model
 from ballpass.errors import InputError
 from ballpass.simulate import BearingCase, simulate
@@ -86,3 +88,22 @@ def test_record_lists_are_taken_as_tuples_and_a_lone_spec_is_synthesised():
                           resonances=(Resonance(3000.0, 0.05),))
     assert listed == as_array and hash(listed) == hash(as_array)
     np.testing.assert_array_equal(synthesize(listed, FS, 0.2), synthesize([as_array], FS, 0.2))
+
+
+@pytest.mark.parametrize("call, fragment", [
+    (lambda x: kurtogram(np.r_[x[:100], np.nan, x[101:]], FS), "NaN or infinite"),   # all SK 0 before
+    (lambda x: bandpass(x, FS, (7000.0, 9000.0)), r"within \(0, 6000\] Hz"),          # NaN everywhere
+    (lambda x: squared_envelope_spectrum(x, FS, (2000.0, 4000.0), max_freq_hz=50000.0), "max_freq_hz"),
+    (lambda x: squared_envelope_spectrum(x, 0.0, (2000.0, 4000.0)), "not a positive number"),
+    (lambda x: squared_envelope_spectrum(x, FS, (math.nan, 4000.0)), "low < high"),
+    (lambda x: spectral_kurtosis(x, FS, x.size), "shorter than the records"),
+])
+def test_the_envelope_helpers_refuse_what_gave_nan_zeros_or_index_errors(recording, call, fragment):
+    with pytest.raises(InputError, match=fragment):
+        call(recording[0][:12000])
+
+
+def test_spectral_kurtosis_takes_one_record_as_the_kurtogram_does(recording):
+    x = recording[0][:12000]
+    _, sk = spectral_kurtosis(x, FS, 64)
+    np.testing.assert_array_equal(sk, spectral_kurtosis(x[None, :], FS, 64)[1])
