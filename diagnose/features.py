@@ -514,6 +514,8 @@ class FeatureExtractor(TransformerMixin, BaseEstimator):
         """Check the parameters and fix the output columns; learns nothing from ``X``."""
         if self.shaft_hz is None or self.geometry is None:
             raise InputError("FeatureExtractor needs shaft_hz and geometry")
+        if isinstance(self.columns, str):
+            raise InputError(f"columns takes a list of feature names; give [{self.columns!r}] for one")
         available = feature_names(self._options()["harmonics"])
         if self.columns is None:
             chosen = [c for c in available if c not in GAIN_DEPENDENT_FEATURES]
@@ -523,6 +525,9 @@ class FeatureExtractor(TransformerMixin, BaseEstimator):
                 raise InputError(f"unknown feature column(s) {unknown}; see feature_names()")
             chosen = list(self.columns)
         self.feature_names_out_ = np.asarray(chosen, dtype=object)
+        shape = () if X is None else np.shape(X)      # a SignalSet's shape, without reading it
+        if shape:
+            self.n_features_in_ = int(shape[-1])        # samples per record
         return self
 
     def transform(self, X: ArrayLike) -> NDArray[np.float64]:

@@ -58,5 +58,8 @@ def test_parameters_round_trip_and_are_validated():
         FeatureExtractor(shaft_hz=30.0, geometry=GEOMETRY, columns=["nope"]).fit(np.zeros((1, 10)))
     with pytest.raises(InputError, match="harmonics"):
         FeatureExtractor(shaft_hz=30.0, geometry=GEOMETRY, harmonics=0).fit(np.zeros((1, 10)))
+    with pytest.raises(InputError, match=r"give \['time_rms'\] for one"):    # not read letter by letter
+        FeatureExtractor(shaft_hz=30.0, geometry=GEOMETRY, columns="time_rms").fit(np.zeros((1, 10)))
+    assert FeatureExtractor(shaft_hz=30.0, geometry=GEOMETRY).fit(np.zeros((3, 10))).n_features_in_ == 10
     three = FeatureExtractor(shaft_hz=30.0, geometry=GEOMETRY, harmonics=3).fit(None)
     assert len(three.get_feature_names_out()) == len(feature_names(3)) - len(GAIN_DEPENDENT_FEATURES)
