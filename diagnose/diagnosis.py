@@ -159,6 +159,9 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     speed wanders, see :func:`~ballpass.diagnose.speed_source.follow_speed_changes`)."""
     signal, baseline = np.asarray(signal), None if baseline is None else np.asarray(baseline)
     rpm = _speed_given(rpm)
+    if baseline_fs_hz is not None and not 0 < baseline_fs_hz < math.inf:    # 0 passed for "the same"
+        raise InputError(f"the baseline's rate {baseline_fs_hz!r} Hz is not a positive number; give None "
+                         "for the recording's rate")
     window_s = float(model.metadata_["record_duration_s"])
     check_races_apart(geometry, FeatureOptions().slip_tolerance)
     warnings = check_signal(signal, fs_hz, min_duration_s=min(window_s, 0.5))

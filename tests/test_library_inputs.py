@@ -43,6 +43,8 @@ def test_diagnose_signal_takes_lists_numpy_rates_and_any_case_of_auto(recording,
     assert diagnose_signal(signal, FS, GEOMETRY, model, rpm="AUTO").shaft_source.startswith("estimated")
     with pytest.raises(InputError, match="neither a speed in rpm nor 'auto'"):
         diagnose_signal(signal, FS, GEOMETRY, model, rpm="fast")
+    with pytest.raises(InputError, match="baseline's rate 0 Hz"):     # not taken as "the same rate"
+        diagnose_signal(signal, FS, GEOMETRY, model, rpm=1797, baseline=signal, baseline_fs_hz=0)
 
 
 def test_diagnose_file_takes_str_paths(recording, small_model):
