@@ -218,21 +218,24 @@ def geometry_of(row: pd.Series) -> BearingGeometry:
     )
 
 
-def evaluate_manifest(manifest: str | Path, diagnose: DiagnoseFn, resample_hz: float | None = None,
-                      progress: bool = False, n_jobs: int = 1) -> Evaluation:
+def evaluate_manifest(manifest: str | Path, diagnose: DiagnoseFn | None = None,
+                      resample_hz: float | None = None, progress: bool = False,
+                      n_jobs: int = 1) -> Evaluation:
     """Diagnose every recording of ``manifest`` and compare with its label.
 
     ``diagnose(path, fs_hz=..., rpm=..., geometry=..., resample_hz=..., baseline_path=...,
     baseline_fs_hz=...) -> Diagnosis`` (``fs_hz`` None where the manifest leaves it empty,
     ``rpm`` ``"auto"``; the baseline arguments None where the row has none; ``rate_option``
     for :func:`~ballpass.diagnose.diagnosis.diagnose_file`'s message), run in ``n_jobs``
-    joblib workers (-1: all cores). ``progress``: a tqdm bar on stderr when it is a terminal.
-    InputError if no recording could be diagnosed.
+    joblib workers (-1: all cores); None: :func:`~ballpass.diagnose.diagnosis.diagnose_file`
+    with the shipped model (another model: ``functools.partial(diagnose_file, model=...)``).
+    ``progress``: a tqdm bar on stderr when it is a terminal. InputError if no recording could
+    be diagnosed.
     """
     from joblib import Parallel, delayed
     from tqdm import tqdm
 
-    manifest = Path(manifest)
+    manifest, diagnose = Path(manifest), diagnose or _with_the_shipped_model
     table = read_manifest(manifest)
     tasks = (delayed(_evaluate_row)(diagnose, row, index, resample_hz)
              for index, (_, row) in enumerate(table.iterrows()))
@@ -244,6 +247,16 @@ def evaluate_manifest(manifest: str | Path, diagnose: DiagnoseFn, resample_hz: f
         raise InputError(f"manifest {manifest}: no recording could be diagnosed; the first, "
                          f"{records['refused_because'].iloc[0]}")
     return summarise(records)
+
+
+def _with_the_shipped_model(path: Path, **options) -> Diagnosis:
+    """:func:`~ballpass.diagnose.diagnosis.diagnose_file` with the shipped model, loaded once per
+    worker process (a module-level function: joblib workers import it rather than unpickle a
+    model with every task)."""
+    from .diagnosis import diagnose_file
+    from .model_store import model_at
+
+    return diagnose_file(path, model_at(None), **options)
 
 
 def _evaluate_row(diagnose: DiagnoseFn, row: pd.Series, index: int, resample_hz: float | None) -> dict:

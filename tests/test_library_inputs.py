@@ -9,6 +9,7 @@ import pytest
 
 from ballpass.diagnose.diagnosis import diagnose_file, diagnose_signal
 from ballpass.diagnose.envelope import bandpass, squared_envelope_spectrum
+from ballpass.diagnose.evaluate import evaluate_manifest
 from ballpass.diagnose.kurtogram import kurtogram, spectral_kurtosis
 from ballpass.diagnose.model_store import load_model, model_at, save_model
 from ballpass.errors import InputError
@@ -109,3 +110,14 @@ def test_spectral_kurtosis_takes_one_record_as_the_kurtogram_does(recording):
     x = recording[0][:12000]
     _, sk = spectral_kurtosis(x, FS, 64)
     np.testing.assert_array_equal(sk, spectral_kurtosis(x[None, :], FS, 64)[1])
+
+
+def test_evaluate_manifest_defaults_to_the_shipped_model(recording, tmp_path):
+    """No callback needed for the usual case; a str manifest path is taken."""
+    _, path = recording
+    manifest = tmp_path / "manifest.csv"
+    manifest.write_text("file,fs_hz,rpm,fault,size_mm,bearing\n"
+                        f"{path},{FS:g},1797,outer,0.5,6205\n")
+    evaluation = evaluate_manifest(str(manifest))
+    assert list(evaluation.records["file"]) == [path]
+    assert evaluation.records["verdict"].iloc[0] == "outer" and evaluation.overall_accuracy == 1.0
