@@ -101,6 +101,8 @@ class TrainingReport:
 MIN_CONFIDENCE = 2 / 3
 """A call needs at least 2:1 odds (calibrated probability 2/3), whatever the simulated
 held-out threshold: the simulation is cleaner than real machines, so its threshold is a floor."""
+DEFAULT_FOLDS = 4
+"""Grouped folds for the calibration and the held-out estimates (``n_folds``'s default)."""
 MIN_SIZED_RECORDS = 20
 """Faulty records of a type with a size that its size model needs."""
 HEALTHY_IMPULSIVENESS_QUANTILE = 0.99
@@ -125,7 +127,7 @@ class BearingDiagnosisModel:
     """
 
     def __init__(self, feature_columns: Sequence[str], target_precision: float = 0.95,
-                 n_folds: int = 4, seed: int = 0):
+                 n_folds: int = DEFAULT_FOLDS, seed: int = 0):
         self.feature_columns = list(feature_columns)
         self.target_precision = target_precision
         self.n_folds = n_folds

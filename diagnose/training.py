@@ -21,7 +21,14 @@ from .. import __version__
 from ..errors import InputError
 from .features import GAIN_DEPENDENT_FEATURES, INFO_COLUMNS, feature_names
 from .held_out import check_held_out_conditions
-from .model import FAULT_TYPES, MIN_CONFIDENCE, MIN_SIZED_RECORDS, BearingDiagnosisModel, TrainingReport
+from .model import (
+    DEFAULT_FOLDS,
+    FAULT_TYPES,
+    MIN_CONFIDENCE,
+    MIN_SIZED_RECORDS,
+    BearingDiagnosisModel,
+    TrainingReport,
+)
 
 DEFAULT_MODEL_CONFIG = "default-model.toml"
 """Training-set configuration of the shipped model (in ``ballpass.datasets``)."""
@@ -54,10 +61,18 @@ def dataset_features(path: Path, n_jobs: int = 1,
 
     Raises InputError if some records cannot be analysed at the set's sampling rate.
     """
-    from ..datasets import load_dataset, specs_from_labels
-    from .benchmark import dataset_features as block_features
+    from ..datasets import load_dataset
 
     signals, labels = load_dataset(path)
+    return _features_of(signals, labels, path, n_jobs, progress), labels
+
+
+def _features_of(signals, labels: pd.DataFrame, path: Path, n_jobs: int, progress: bool) -> pd.DataFrame:
+    """Features of every record of a loaded set (``signals``, ``labels``; ``path`` names it in
+    the refusal of records the set's rate cannot show)."""
+    from ..datasets import specs_from_labels
+    from .benchmark import dataset_features as block_features
+
     geometries = [spec.geometry for spec in specs_from_labels(labels)]
     features, kept = block_features(signals, labels["shaft_hz"], geometries, n_jobs=n_jobs,
                                     progress=progress)
@@ -65,7 +80,7 @@ def dataset_features(path: Path, n_jobs: int = 1,
         raise InputError(f"{path}: {len(labels) - len(kept)} records have fault lines beyond what "
                          f"{signals.fs_hz:g} Hz can show; regenerate them at a higher --fs or "
                          "lower --set rpm")
-    return features, labels
+    return features
 
 
 def size_labels_mm(labels: pd.DataFrame) -> np.ndarray:
@@ -105,12 +120,12 @@ def train_model(features: pd.DataFrame, labels: pd.DataFrame, *, fs_hz: float,
 def train_from_dataset(path: Path, *, n_jobs: int = 1, seed: int = 0, progress: bool = False,
                        source: str | None = None) -> tuple[BearingDiagnosisModel, TrainingReport]:
     """Features of the set in ``path``, then :func:`train_model`."""
-    from ..datasets.load import load_dataset, read_manifest
+    from ..datasets import load_dataset
 
-    manifest = read_manifest(path)
-    labels = load_dataset(path)[1]                       # checked before the features
-    check_held_out_conditions(labels["fault"], _conditions(labels), BearingDiagnosisModel([]).n_folds)
-    features, labels = dataset_features(path, n_jobs=n_jobs, progress=progress)
+    signals, labels = load_dataset(path)
+    check_held_out_conditions(labels["fault"], _conditions(labels), DEFAULT_FOLDS)   # before the features
+    features = _features_of(signals, labels, path, n_jobs, progress)
+    manifest = signals.manifest
     config = manifest.get("config", {})
     return train_model(features, labels, fs_hz=float(manifest["fs_hz"]),
                        duration_s=float(config.get("duration_s", manifest.get("duration_s"))),
