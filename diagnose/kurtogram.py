@@ -106,7 +106,12 @@ def spectral_kurtosis(
     sk : ndarray, shape (N, B)
         Spectral kurtosis (0 for Gaussian noise; 0 where a record has no content).
     """
-    x = np.atleast_2d(checked_records(x, fs_hz))
+    return _spectral_kurtosis(np.atleast_2d(checked_records(x, fs_hz)), fs_hz, nperseg, trim_events)
+
+
+def _spectral_kurtosis(x: NDArray[np.float64], fs_hz: float, nperseg: int,
+                       trim_events: ArrayLike | None) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """:func:`spectral_kurtosis` of records ``x`` (N, T) already checked."""
     if not 4 <= nperseg < x.shape[-1]:
         raise InputError(f"window length {nperseg} must be 4 samples or more and shorter than the "
                          f"records ({x.shape[-1]})")
@@ -182,7 +187,7 @@ def kurtogram(
     Kurtogram
     """
     x = np.atleast_2d(checked_records(x, fs_hz))
-    parts = [spectral_kurtosis(x, fs_hz, n, trim_events) for n in window_lengths]
+    parts = [_spectral_kurtosis(x, fs_hz, n, trim_events) for n in window_lengths]   # x checked once
     widths = [np.full(f.size, 2.0 * fs_hz / n) for (f, _), n in zip(parts, window_lengths, strict=True)]
     width = np.concatenate(widths)
     return Kurtogram(
