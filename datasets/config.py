@@ -41,6 +41,7 @@ from pathlib import Path
 from ..errors import InputError
 from ..simulate.catalogue import CATALOGUE
 from ..simulate.dynamics import MAX_LOAD_N
+from ..simulate.kinematics import MAX_RPM
 from ..simulate.records import MAX_GAIN, MAX_LEVEL, MAX_SNR_DB, MAX_SPIKE_RATE_HZ, MIN_GAIN
 from .distributions import (
     Distribution,
@@ -108,7 +109,7 @@ PARAMETERS: dict[str, Parameter] = {
     "pitch_mm": Parameter("float", 0.0, 5000.0, open_low=True),
     "contact_angle_deg": Parameter("float", 0.0, 45.0),
     "clearance_um": Parameter("float", 0.0, 1000.0),
-    "rpm": Parameter("float", 0.0, 1e6, open_low=True),
+    "rpm": Parameter("float", 0.0, MAX_RPM, open_low=True),
     "load_n": Parameter("float", 0.0, MAX_LOAD_N, open_low=True),
     "model": Parameter("str", names=("impulse", "2dof")),
     "depth_model": Parameter("str", names=("geometric", "paper")),

@@ -59,10 +59,10 @@ from .held_out import check_held_out_conditions
 from .rules import rule_diagnosis
 
 CLASS_ORDER = ("healthy", "outer", "inner", "ball")
+"""Classes in the order of every table and figure."""
 MIN_RECORDS_PER_CLASS = 5
 """Records of each class a benchmark needs: every training fold's early-stopping split (10 %,
 stratified) must keep two of each class, whatever the number of folds."""
-"""Classes in the order of every table and figure."""
 
 KEY_FEATURES = (*(f"{f}_clean_dominance_db" for f in FAULT_FAMILIES),
                 *(f"{f}_clean_prominence_db" for f in FAULT_FAMILIES))
