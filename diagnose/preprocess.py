@@ -119,10 +119,16 @@ def check_rate(
         )
 
 
+def shortest_record_s(closest_spacing_hz: ArrayLike) -> float:
+    """The shortest record (s) whose envelope spectrum resolves lines ``closest_spacing_hz`` apart
+    (Hz; the longest need of several)."""
+    return float(np.max(MIN_LINE_SPACING_BINS / np.asarray(closest_spacing_hz, dtype=float)))
+
+
 def check_duration(n_samples: int, fs_hz: float, closest_spacing_hz: ArrayLike) -> None:
     """Raise InputError if records are too short to resolve lines ``closest_spacing_hz`` apart."""
     duration_s = n_samples / fs_hz
-    need_s = float(np.max(MIN_LINE_SPACING_BINS / np.asarray(closest_spacing_hz, dtype=float)))
+    need_s = shortest_record_s(closest_spacing_hz)
     if duration_s < need_s:
         raise InputError(
             f"records of {duration_s:.3g} s are too short to separate the fault lines from their "

@@ -78,3 +78,12 @@ def test_module_entry_point_exits_2_without_traceback(tmp_path):
                          capture_output=True, text=True)
     assert bad.returncode == 2 and "Traceback" not in bad.stderr and "units" in bad.stderr
     assert not (tmp_path / "t").exists()
+
+
+def test_generate_says_when_its_records_are_too_short_to_train_on(tmp_path, capsys):
+    """At 600 rpm the default ranges reach a 3.5 Hz cage rate: 3 bins of it need 0.857 s."""
+    argv = ["generate", "--n", "2", "--quiet", "--fs", "2000", "--set", "resonance_hz=uniform:500,900"]
+    assert main([*argv, "--out", str(tmp_path / "short"), "--duration", "0.8"]) == 0
+    assert "note: records of 0.8 s are too short for train and benchmark" in capsys.readouterr().err
+    assert main([*argv, "--out", str(tmp_path / "long"), "--duration", "0.86"]) == 0
+    assert "too short" not in capsys.readouterr().err
