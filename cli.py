@@ -28,6 +28,8 @@ from .workers import workers_for
 
 EXIT_OK = 0
 EXIT_BAD_INPUT = 2
+EXIT_INTERRUPTED = 130   # 128 + SIGINT, as shells report Ctrl-C
+EXIT_BROKEN_PIPE = 141   # 128 + SIGPIPE
 _TOOL_DESCRIPTION = ("Tell what is wrong with a rolling-element bearing from an accelerometer recording, "
                      "with a classifier trained on simulated faults.")
 
@@ -780,10 +782,10 @@ def _run(argv: Sequence[str]) -> int:
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
     except BrokenPipeError:     # the reader left (``| head``): stop quietly, as Unix tools do
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())   # no error at exit's flush
-        return 141
+        return EXIT_BROKEN_PIPE
 
 
 def main(argv: Sequence[str] | None = None) -> int:

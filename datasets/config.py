@@ -40,7 +40,7 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..simulate.catalogue import CATALOGUE
-from ..simulate.dynamics import MAX_LOAD_N
+from ..simulate.dynamics import MAX_LOAD_N, MAX_SLIP_JITTER
 from ..simulate.kinematics import MAX_RPM, fault_orders
 from ..simulate.records import MAX_GAIN, MAX_LEVEL, MAX_SNR_DB, MAX_SPIKE_RATE_HZ, MIN_GAIN
 from .distributions import (
@@ -124,7 +124,7 @@ PARAMETERS: dict[str, Parameter] = {
     "resonance_hz": Parameter("float", 0.0, _INF, open_low=True),
     "damping_ratio": Parameter("float", 0.0, 0.99, open_low=True),
     "resonance_gain": Parameter("float", 0.0, MAX_LEVEL),
-    "slip_jitter": Parameter("float", 0.0, 0.1),
+    "slip_jitter": Parameter("float", 0.0, MAX_SLIP_JITTER),
     "cage_slip": Parameter("float", 0.0, 0.5),
     "speed_fluctuation": Parameter("float", 0.0, 0.5),
     "speed_fluctuation_hz": Parameter("float", 0.0, 100.0, open_low=True),

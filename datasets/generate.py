@@ -261,7 +261,7 @@ def generate_dataset(
     todo = [c for c in range(config.n_chunks) if not storage.chunk_done(layout, c, shape[c])]
     n_todo = sum(shape[c][0] for c in todo)
     final = storage.read_json(layout.manifest)
-    if not (todo or not final.get("complete") or not layout.labels.is_file()):
+    if not todo and final.get("complete") and layout.labels.is_file():
         return GenerationSummary(layout.root, config.n_records, 0, final["class_counts"],
                                  time.perf_counter() - start)
     if final.get("complete"):  # a chunk went missing: the set is incomplete until redone

@@ -95,6 +95,10 @@ MIN_WINDOW_AGREEMENT = 2 / 3
 "uncertain"."""
 MAX_WINDOWS = 64
 """Windows analysed at most (spread evenly over a long recording)."""
+SHORTEST_RECORD_S = 0.5
+"""Shortest recording diagnosed (s) when the model's windows are longer: a recording shorter
+than a window is read as one window, and the features then ask for 3 spectral bins between
+its closest fault lines."""
 FULL_EVIDENCE_S = 10.0
 """Recording length (s) below which a "healthy" call says what the length costs: a periodic
 line stands about 10 dB higher over the background per decade of length, so a fault whose
@@ -159,17 +163,18 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     speed wanders, see :func:`~ballpass.diagnose.speed_source.follow_speed_changes`)."""
     signal, baseline = np.asarray(signal), None if baseline is None else np.asarray(baseline)
     rpm = _speed_given(rpm)
-    if baseline_fs_hz is not None and not 0 < baseline_fs_hz < math.inf:    # 0 passed for "the same"
+    if baseline_fs_hz is not None and not 0 < baseline_fs_hz < math.inf:    # None, not 0, says "the same"
         raise InputError(f"the baseline's rate {baseline_fs_hz!r} Hz is not a positive number; give None "
                          "for the recording's rate")
     window_s = float(model.metadata_["record_duration_s"])
+    shortest_s = min(window_s, SHORTEST_RECORD_S)
     check_races_apart(geometry, FeatureOptions().slip_tolerance)
-    warnings = check_signal(signal, fs_hz, min_duration_s=min(window_s, 0.5))
+    warnings = check_signal(signal, fs_hz, min_duration_s=shortest_s)
     _check_rate_for_any_speed(fs_hz, rpm, geometry)
-    signal, spoiled = _spoiled_left_out(signal, fs_hz, rpm, min(window_s, 0.5))
+    signal, spoiled = _spoiled_left_out(signal, fs_hz, rpm, shortest_s)
     speed = resolve_speed(signal, fs_hz, rpm, speed_source, speed_range_hz, geometry)
     if rpm == "auto" and not spoiled.stretches:    # looked for in turns of the slowest shaft searched
-        signal, spoiled = _spoiled_left_out(signal, fs_hz, speed.shaft_hz * 60.0, min(window_s, 0.5))
+        signal, spoiled = _spoiled_left_out(signal, fs_hz, speed.shaft_hz * 60.0, shortest_s)
         if spoiled.stretches:                      # the estimate was made through them: again
             speed = resolve_speed(signal, fs_hz, rpm, speed_source, speed_range_hz, geometry)
     warnings += [spoiled.warning] if spoiled.warning else []
@@ -238,9 +243,9 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         base_fs = baseline_fs_hz or fs_hz
         try:
             warnings += [f"the baseline: {w}" for w in
-                         check_signal(baseline, base_fs, min_duration_s=min(window_s, 0.5))]
+                         check_signal(baseline, base_fs, min_duration_s=shortest_s)]
             baseline, base_spoiled = _spoiled_left_out(baseline, base_fs, speed.shaft_hz * 60.0,
-                                                       min(window_s, 0.5))
+                                                       shortest_s)
             if base_spoiled.warning:
                 notes = [*(notes or []), f"the baseline: {base_spoiled.warning}"]
             if follow_speed and speed_range_hz is None:

@@ -73,7 +73,8 @@ def _warped_gain(w, band_hz, fs_hz, order):
     return 1.0 / (1.0 + omega ** (2 * order))
 
 
-def gain_support_hz(band_hz: NDArray[np.float64], fs_hz: float, order: int = FILTER_ORDER):
+def gain_support_hz(band_hz: NDArray[np.float64], fs_hz: float,
+                    order: int = FILTER_ORDER) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Frequencies (Hz) between which the band-pass gain exceeds :data:`GAIN_FLOOR`.
 
     Returns two arrays shaped like ``band_hz[..., 0]``: the lowest and highest such frequency.
@@ -134,7 +135,8 @@ def checked_records(x: ArrayLike, fs_hz: float, band_hz: ArrayLike | None = None
     return x
 
 
-def bandpass(x: ArrayLike, fs_hz: float, band_hz: ArrayLike, order: int = FILTER_ORDER):
+def bandpass(x: ArrayLike, fs_hz: float, band_hz: ArrayLike,
+             order: int = FILTER_ORDER) -> NDArray[np.float64]:
     """Band-pass records, each with its own band (zero-phase Butterworth, frequency domain).
 
     Parameters

@@ -141,7 +141,7 @@ def read_manifest(path: Path) -> pd.DataFrame:
     return table
 
 
-def fault_type(label) -> str | None:
+def fault_type(label: object) -> str | None:
     """The fault type a manifest's ``fault`` cell names (:data:`FAULT_TYPES`, any case, or one of
     :data:`FAULT_SYNONYMS`), or None."""
     name = " ".join(str(label).strip().lower().replace("_", " ").replace("-", " ").split())
@@ -223,10 +223,12 @@ def evaluate_manifest(manifest: str | Path, diagnose: DiagnoseFn | None = None,
                       n_jobs: int = 1) -> Evaluation:
     """Diagnose every recording of ``manifest`` and compare with its label.
 
-    ``diagnose(path, fs_hz=..., rpm=..., geometry=..., resample_hz=..., baseline_path=...,
-    baseline_fs_hz=...) -> Diagnosis`` (``fs_hz`` None where the manifest leaves it empty,
-    ``rpm`` ``"auto"``; the baseline arguments None where the row has none; ``rate_option``
-    for :func:`~ballpass.diagnose.diagnosis.diagnose_file`'s message), run in ``n_jobs``
+    ``diagnose(path, fs_hz=..., rpm=..., geometry=..., column=..., resample_hz=...,
+    baseline_path=..., baseline_fs_hz=..., rate_option=..., column_option=...) -> Diagnosis``
+    (``fs_hz`` None where the manifest leaves it empty, ``rpm`` ``"auto"``, ``column`` None;
+    the baseline arguments None where the row has none; ``rate_option`` and ``column_option``
+    name the manifest's cells in :func:`~ballpass.diagnose.diagnosis.diagnose_file`'s
+    messages), run in ``n_jobs``
     joblib workers (-1: all cores); None: :func:`~ballpass.diagnose.diagnosis.diagnose_file`
     with the shipped model (another model: ``functools.partial(diagnose_file, model=...)``).
     ``progress``: a tqdm bar on stderr when it is a terminal. InputError if no recording could

@@ -90,8 +90,8 @@ def spectral_kurtosis(
 
     Parameters
     ----------
-    x : array_like, shape (N, T)
-        Records.
+    x : array_like, shape (N, T) or (T,)
+        Records (one record: (T,)).
     fs_hz : float
         Sampling rate (Hz).
     nperseg : int
@@ -173,8 +173,8 @@ def kurtogram(
 
     Parameters
     ----------
-    x : array_like, shape (N, T)
-        Records.
+    x : array_like, shape (N, T) or (T,)
+        Records (one record: (T,)).
     fs_hz : float
         Sampling rate (Hz).
     window_lengths : tuple of int

@@ -216,7 +216,8 @@ class BearingDiagnosisModel:
             return _temper(self.classifier_.predict_proba(features), self.temperature_)
 
     def predict_size_mm(self, features: pd.DataFrame, fault_type: str) -> np.ndarray | None:
-        """Defect size quantiles (10, 50, 90 %) in mm per row, or None for healthy."""
+        """Defect size quantiles (10, 50, 90 %) in mm per row, or None for healthy and for a fault
+        type trained on too few sized records (:data:`MIN_SIZED_RECORDS`)."""
         models = self.size_models_.get(fault_type)
         if models is None:
             return None

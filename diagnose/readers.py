@@ -56,7 +56,7 @@ class Recording:
         float64, finite, in the file's units (WAV integer PCM: full scale = 1).
     fs_hz : float or None
         Sampling rate, Hz: the caller's, else the file's (time column, WAV header, MATLAB ``fs``
-        variable); None when neither gives it.
+        variable, TDMS ``wf_increment``); None when neither gives it.
     source : str
         The path read.
     column : str
@@ -98,7 +98,8 @@ def read_recording(path: str | Path, *, fs_hz: float | None = None, column: str 
     Parameters
     ----------
     path : str or Path
-        CSV/TXT table (any separator, optional header and time column), ``.npy``, ``.mat`` or ``.wav``.
+        CSV/TXT table (any separator, optional header and time column), ``.npy``, ``.mat``, ``.wav``
+        or ``.tdms``.
     fs_hz : float, optional
         Sampling rate, Hz. Overrides the file's (a disagreement is noted); needed when the file has none.
     column : str or int, optional

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.signal import spectrogram
 
 from ..errors import InputError
@@ -37,7 +38,7 @@ FLATNESS_SEGMENT = 256
 """Welch segment length (samples) of the flatness estimate."""
 
 
-def check_signal(signal, fs_hz: float | None, *, min_duration_s: float | None = None,
+def check_signal(signal: ArrayLike, fs_hz: float | None, *, min_duration_s: float | None = None,
                  min_samples: int | None = None, min_fs_hz: float | None = None) -> list[str]:
     """Refuse a signal no analysis can use; list what makes it doubtful.
 
@@ -143,7 +144,7 @@ def _clipped_sides(x: np.ndarray, low: float, high: float) -> str:
     return " and ".join(sides)
 
 
-def spectral_flatness(signal, fs_hz: float) -> float:
+def spectral_flatness(signal: ArrayLike, fs_hz: float) -> float:
     """Wiener entropy of a signal: geometric over arithmetic mean of its power spectrum.
 
     Parameters

@@ -47,7 +47,7 @@ from scipy.signal import lfilter
 
 from ..errors import InputError
 from .geometry import BearingGeometry
-from .hertz import load_deflection_constant
+from .hertz import BALL_EXPONENT, load_deflection_constant
 from .kinematics import fault_orders
 
 DefectLocation = Literal["none", "outer", "inner", "ball"]
@@ -460,7 +460,7 @@ def rotor_derivatives(
     deflection = (x[:, None] * cos_a + y[:, None] * sin_a - p.clearance_m[:, None]
                   - defect_relief(p, ball_angle, tau))
     compressed = present & (deflection > 0)
-    force = np.where(compressed, p.stiffness[:, None] * np.abs(deflection) ** 1.5, 0.0)
+    force = np.where(compressed, p.stiffness[:, None] * np.abs(deflection) ** BALL_EXPONENT, 0.0)
     fx = (force * cos_a).sum(axis=1)
     fy = (force * sin_a).sum(axis=1)
     px, py = applied_force(p, tau)
