@@ -29,9 +29,10 @@ except ImportError:  # pragma: no cover - exercised only where numba is missing
 TWO_PI = 2.0 * math.pi
 
 
-def _relief(code, width, depth, defect_angle, shaft, spin, ball_angle, j, tau):
+def _relief(code, width, depth, defect_angle, shaft, spin_per_cage, phase, ball_angle, j, tau):
     """Depth (m) ball ``j`` at ``ball_angle`` (rad) sinks into the defect at kinematic time
-    ``tau`` (s).
+    ``tau`` (s); a ball defect spins ``spin_per_cage`` radians per radian its ball travels from
+    its initial ``phase`` (rad).
     """
     if code == 1 or code == 2:
         race = defect_angle + shaft * tau if code == 2 else defect_angle
@@ -40,7 +41,7 @@ def _relief(code, width, depth, defect_angle, shaft, spin, ball_angle, j, tau):
             return depth * math.sin(math.pi * psi / width)
         return 0.0
     if code == 3 and j == 0:
-        spin_angle = defect_angle + spin * tau
+        spin_angle = defect_angle + spin_per_cage * (ball_angle - phase)
         for offset in (0.0, math.pi):
             psi = (spin_angle - offset) % TWO_PI
             if psi < width:
@@ -80,7 +81,7 @@ def _contact_force(t, x, y, rec, knots):
         delta = x * c + y * s - clearance
         # The defect only ever lowers the deflection: balls out of contact stay out.
         if delta > 0.0 and code != 0:
-            delta -= _relief(code, width, depth, defect_angle, shaft, spin, angle, j, tau)
+            delta -= _relief(code, width, depth, defect_angle, shaft, spin / cage, phase, angle, j, tau)
         if delta > 0.0:
             force = stiffness * delta * math.sqrt(delta)
             fx += force * c

@@ -20,7 +20,8 @@ fluctuation of the shaft speed. With them the ball angle is
 
 where ``tau(t) = t + a (1 - cos(w_m t)) / w_m`` is the time a shaft turning at the nominal speed
 needs for the angle the fluctuating shaft (speed ``omega (1 + a sin(w_m t))``) has turned, and
-``e_j`` is ball ``j``'s jitter.
+``e_j`` is ball ``j``'s jitter. A ball rolls on the outer race, so a ball defect's spin angle is
+``(spin / cage) (theta_0 - theta_0(0))``: its jitter spaces the defect's impacts irregularly too.
 
 A fourth (also off by default) is a rotating unbalance force of amplitude ``r W`` turning with
 the shaft, which joins the static load on the right-hand sides:
@@ -407,8 +408,11 @@ def defect_relief(p: PackedCases, ball_angle: np.ndarray, tau: float | np.ndarra
                           p.defect_depth_m[:, None] * np.sin(np.pi * psi / safe_width[:, None]),
                           relief)
     if np.any(code == 3):
-        # A spall on ball 0, facing the outer race at spin angle 0 and the inner at pi.
-        spin = p.defect_angle_rad + p.spin_rad_s * tau
+        # A spall on ball 0, facing the outer race at spin angle 0 and the inner at pi. Rolling
+        # on the outer race, the ball spins Do / d = spin / cage radians per radian it travels,
+        # its jitter included, so a skidding ball's impacts are as irregular as its travel.
+        travel = ball_angle[:, 0] - p.initial_phase_rad
+        spin = p.defect_angle_rad + p.spin_rad_s / p.cage_rad_s * travel
         for offset in (0.0, math.pi):
             psi_b = np.mod(spin - offset, two_pi)
             hit = (code == 3) & (psi_b < p.defect_width_rad)

@@ -21,7 +21,7 @@ import pytest
 
 from ballpass.errors import InputError
 from ballpass.simulate import BearingCase, Defect, bearing_by_name, fault_frequencies, simulate
-from ballpass.simulate.dynamics import ball_jitter_rad, jitter_knots, pack_cases
+from ballpass.simulate.dynamics import ball_jitter_rad, defect_relief, jitter_knots, pack_cases
 
 G6305 = bearing_by_name("6305")
 SHAFT_HZ = 20.0
@@ -224,6 +224,29 @@ def test_jitter_smears_high_harmonics_but_keeps_the_line_position(extensions):
     assert high_over_first(extensions["jitter"]) < 0.75 * high_over_first(extensions["rigid"])
     fundamental = extensions["jitter"].comb_fundamental(FREQ["bpfo"])
     assert fundamental == pytest.approx(FREQ["bpfo"], rel=1e-3)
+
+
+@pytest.mark.parametrize("location", ["outer", "ball"])
+def test_jitter_spaces_the_impacts_of_race_and_ball_defects_irregularly(location):
+    """A race defect is struck as the jittering balls pass it; a ball defect as its ball spins,
+    which it does as it rolls, so the ball's jitter spaces those impacts irregularly too: about
+    sqrt(2) slip_jitter of the mean spacing for a race, the whole (unaveraged) jitter of the
+    ball's travel for a ball defect; none at all for a rigid cage."""
+    fs_hz, duration_s = 200_000.0, 1.0
+    t = np.arange(int(duration_s * fs_hz)) / fs_hz
+
+    def impact_spacing_cv(slip_jitter: float) -> float:
+        case = BearingCase(G6305, SHAFT_HZ, LOAD_N, paper_defect(location, 1.0), slip_jitter=slip_jitter,
+                           initial_phase_rad=0.3, seed=3)
+        p = pack_cases([case], duration_s).repeat_first(t.size)
+        angles = (p.cage_rad_s[:, None] * t[:, None] + p.initial_phase_rad[:, None]
+                  + 2 * np.pi * np.arange(G6305.n_balls) / G6305.n_balls + ball_jitter_rad(p, t))
+        touching = (defect_relief(p, angles, t) > 0).any(axis=1)
+        spacing = np.diff(np.flatnonzero(touching[1:] & ~touching[:-1]))
+        return spacing.std() / spacing.mean()
+
+    assert impact_spacing_cv(0.0) < 0.005
+    assert impact_spacing_cv(0.03) > 0.5 * math.sqrt(2) * 0.03
 
 
 def test_speed_fluctuation_spreads_the_lines_without_moving_them(extensions):
