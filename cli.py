@@ -292,8 +292,9 @@ def _add_simulate(sub) -> None:
     p.add_argument("--depth", type=positive_float, default=0.1, help="defect depth, mm (default 0.1)")
     p.add_argument("--angle", type=finite_float, default=0.0,
                    help="defect position from the load direction, degrees (default 0)")
-    p.add_argument("--depth-model", choices=["geometric", "paper"], default="paper",
-                   help="'paper' (default): the depth as given; 'geometric': capped at L^2/(4d)")
+    p.add_argument("--depth-model", choices=["geometric", "paper"], default=None,
+                   help="'paper': the depth as given (default); 'geometric': capped at L^2/(4d), the "
+                        "most the ball can sink (default with --realistic, as in the training sets)")
     real = p.add_argument_group(
         "realism (any of these renders the housing-accelerometer chain; none: the paper's model)")
     real.add_argument("--model", choices=["2dof", "impulse"], default=None,

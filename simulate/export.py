@@ -31,8 +31,9 @@ def case_from_args(args: argparse.Namespace, geometry: BearingGeometry) -> Beari
     if args.fault == "none":
         defect = Defect()
     else:
+        depth_model = args.depth_model or ("geometric" if args.realistic else "paper")
         defect = Defect(args.fault, args.size * 1e-3, args.depth * 1e-3, math.radians(args.angle),
-                        args.depth_model)
+                        depth_model)
     phase = float(np.random.default_rng(args.seed).uniform(0, 2 * math.pi))
     return BearingCase(geometry, args.rpm / 60.0, args.load, defect, initial_phase_rad=phase)
 

@@ -104,6 +104,23 @@ def test_simulate_json_is_strict_and_names_its_recording(tmp_path):
     meta = _strict_json(out.with_suffix(".json").read_text())
     assert meta["data_file"] == "r.csv"
     assert None in meta["record"].values()
+    assert meta["defect"]["depth_model"] == "geometric"     # as the training sets draw it
+
+
+def test_realistic_records_cap_the_depth_as_the_training_sets_do_unless_told(tmp_path):
+    """--realistic caps the 0.1 mm default depth at what a 6205 ball can sink into a 0.5 mm pit
+    (L^2 / 4d = 7.9 um); --depth-model paper keeps it literal, as the paper's model does."""
+    base = ["simulate", "--bearing", "6205", "--fault", "outer", "--size", "0.5", "--realistic",
+            "--model", "impulse", "--duration", "0.2"]
+    depths = {}
+    for extra in ([], ["--depth-model", "paper"]):
+        out = tmp_path / f"r{len(extra)}.csv"
+        assert main([*base, *extra, "--out", str(out)]) == 0
+        defect = json.loads(out.with_suffix(".json").read_text())["defect"]
+        depths[defect["depth_model"]] = defect
+    assert set(depths) == {"geometric", "paper"}
+    assert depths["geometric"]["effective_depth_m"] == pytest.approx(0.5e-3 ** 2 / (4 * 7.94e-3))
+    assert depths["paper"]["effective_depth_m"] == pytest.approx(1e-4)
 
 
 def test_simulate_keeps_the_json_of_another_recording(tmp_path):
