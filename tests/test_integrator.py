@@ -140,6 +140,34 @@ def test_mean_contact_force_carries_the_load():
         assert abs(sim.acceleration_m_s2.mean()) < 0.01 * sim.acceleration_m_s2.std()
 
 
+@pytest.mark.parametrize("load_n", [250.0, 2000.0])
+def test_a_slow_shaft_sits_where_the_hertz_contacts_carry_the_load(load_n):
+    """Turning slowly, the rotor is at static equilibrium at every cage angle: the 2-D position
+    where sum_j K (x cos theta_j + y sin theta_j - Cr)_+^1.5 (cos, sin theta_j) = (W, 0),
+    solved here on its own (scipy fsolve) from the packed K, Cr and cage speed."""
+    from scipy.optimize import fsolve
+
+    from ballpass.simulate.dynamics import pack_cases
+
+    geometry = bearing_by_name("6205")
+    case = BearingCase(geometry, 0.5, load_n, Defect(), initial_phase_rad=0.2)
+    sim = simulate([case], fs_hz=2000.0, duration_s=1.0, transient_s=1.0)
+    p = pack_cases([case], horizon_s=2.0)
+    stiffness, clearance = float(p.stiffness[0]), float(p.clearance_m[0])
+    ball = 2 * np.pi * np.arange(geometry.n_balls) / geometry.n_balls
+
+    def excess_force(position_um, cage_angle):
+        x, y = np.asarray(position_um) * 1e-6
+        theta = cage_angle + ball
+        force = stiffness * np.clip(x * np.cos(theta) + y * np.sin(theta) - clearance, 0, None) ** 1.5
+        return [(force * np.cos(theta)).sum() - load_n, (force * np.sin(theta)).sum()]
+
+    for i in range(0, sim.time_s.size, 200):
+        cage_angle = float(p.cage_rad_s[0] * sim.time_s[i] + p.initial_phase_rad[0])
+        x_um, _ = fsolve(excess_force, [clearance * 1e6 + 5.0, 0.0], args=(cage_angle,))
+        assert sim.displacement_m[0, i] * 1e6 == pytest.approx(x_um, rel=1e-3)
+
+
 def test_simulation_layout_and_sampling():
     cases = ensemble(Defect(), 3)
     sim = simulate(cases, fs_hz=12000.0, duration_s=0.1, transient_s=0.05, steps_per_sample=3)

@@ -29,7 +29,17 @@ def test_6205_orders_match_the_cwru_table():
     # The published table rounds inconsistently (9 x 0.39828 = 3.5845): 1e-4 relative.
     assert orders.ftf == pytest.approx(0.39828, rel=1e-4)
     assert orders.bsf == pytest.approx(2.357, abs=5e-4)
-    assert orders.two_bsf == pytest.approx(2 * orders.bsf)
+
+
+def test_za2115_at_2000_rpm_matches_the_ims_rig_figures():
+    """The IMS rig's Rexnord ZA-2115 (16 rollers, 0.331 in on a 2.815 in pitch, 15.17 deg), the
+    catalogue's one contact angle, at 2000 rpm (Qiu et al., J. Sound Vib. 2006): BPFO 236.4,
+    BPFI 296.9, BSF 139.9 Hz; the angle enters as cos(alpha) (cos^2 would put BPFO at 237.4)."""
+    f = fault_frequencies(bearing_by_name("ZA-2115"), 2000 / 60)
+    assert f["bpfo"] == pytest.approx(236.4, abs=0.05)
+    assert f["bpfi"] == pytest.approx(296.9, abs=0.05)
+    assert f["bsf"] == pytest.approx(139.9, abs=0.05)
+    assert f["ftf"] == pytest.approx(236.4 / 16, abs=0.01)
 
 
 @given(

@@ -9,6 +9,7 @@ from dataclasses import replace
 import numpy as np
 import pandas as pd
 import pytest
+from scipy.signal import resample_poly
 
 from ballpass.errors import InputError
 from ballpass.simulate.catalogue import CATALOGUE
@@ -168,7 +169,14 @@ def test_a_resonance_far_above_the_recorded_band_is_refused():
 
 
 def test_high_resonance_at_a_low_rate_is_oversampled():
+    """A 5 kHz mode recorded at 2 kHz rings above Nyquist: rendered oversampled and decimated
+    through an anti-alias filter, the record is the 20 kHz render brought down to 2 kHz (not
+    the mode aliased into the band, which would keep the 20 kHz render's level)."""
     spec = RecordSpec("outer", CATALOGUE["6205"], 25.0, defect_length_m=5e-4,
                       resonances=(Resonance(5000.0, 0.05),))
-    out = synthesize([spec], 2000.0, 0.5)
-    assert out.shape == (1, 1000) and np.isfinite(out).all()
+    low = synthesize([spec], 2000.0, 0.5)[0]
+    high = synthesize([spec], 20000.0, 0.5)[0]
+    reference = resample_poly(high, 1, 10)
+    assert low.shape == (1000,)
+    assert np.corrcoef(low, reference)[0, 1] > 0.98
+    assert low.std() == pytest.approx(reference.std(), rel=0.05) and low.std() < 0.2 * high.std()
