@@ -34,6 +34,11 @@ fixed outer-race defect carries is modulated at 1x shaft (shaft-order sidebands 
 harmonics) and the load zone an inner-race or ball defect runs through is shifted. The
 amplitude is that of the nominal speed (``m e omega^2`` with the mean ``omega``; a speed
 fluctuation of a few % changes it by twice that, which is neglected).
+
+As in the paper, the contact angle enters the kinematics and the Hertz curvatures only: the
+radial deflection is taken as the contact's normal approach, where an angled contact would give
+``K cos^2.5(alpha)`` radially (0.92 K for the ZA-2115's 15.17 deg, 1 for the deep-groove
+bearings at 0 deg).
 """
 
 from __future__ import annotations
@@ -84,7 +89,10 @@ class Defect:
         the load zone). Inner: position at t = 0. Ball: orientation of the spall at t = 0.
     depth_model : {"geometric", "paper"}
         ``"paper"`` uses ``depth_m`` literally; ``"geometric"`` caps it at ``L^2 / (4 d)``,
-        the most a ball of diameter ``d`` can sink into a pit of length ``L``.
+        the most a ball of diameter ``d`` can sink into a pit of length ``L`` in a flat
+        surface. The curvature of the races is left out: it deepens the cap by a factor
+        ``1 + d / D_i`` on the convex inner race and makes it ``1 - d / D_o`` on the concave outer
+        one (6305: +35 % and -21 %).
     """
 
     location: DefectLocation = "none"
