@@ -24,10 +24,10 @@ from tqdm import tqdm
 
 from ballpass.datasets.sampling import realistic_spec
 from ballpass.diagnose.speed_source import resolve_speed
+from ballpass.fault_types import FAULT_TYPES as FAULTS
 from ballpass.simulate.catalogue import CATALOGUE
 from ballpass.simulate.records import synthesize
 
-FAULTS = ("healthy", "outer", "inner", "ball")
 RIGHT_WITHIN = 0.01
 """Relative error of a speed read right."""
 

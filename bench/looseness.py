@@ -33,11 +33,11 @@ from ballpass.datasets.sampling import realistic_spec
 from ballpass.diagnose.diagnosis import diagnose_signal
 from ballpass.diagnose.model_store import load_default_model, load_model
 from ballpass.diagnose.verdict import UNCERTAIN
+from ballpass.fault_types import FAULT_TYPES as FAULTS
 from ballpass.simulate.catalogue import CATALOGUE
 from ballpass.simulate.records import synthesize
 
 FS_HZ, DURATION_S = 12_000.0, 8.0
-FAULTS = ("healthy", "outer", "inner", "ball")
 CHUNK = 12
 """Records diagnosed per task (each task loads the model once)."""
 

@@ -33,13 +33,13 @@ from ballpass.diagnose.diagnosis import diagnose_signal
 from ballpass.diagnose.model_store import load_default_model
 from ballpass.diagnose.verdict import UNCERTAIN
 from ballpass.errors import InputError
+from ballpass.fault_types import FAULT_TYPES as FAULTS
 from ballpass.fileio import atomic_path
 from ballpass.simulate.catalogue import CATALOGUE
 from ballpass.simulate.records import synthesize
 
 RATES_HZ = (12_000.0, 25_600.0, 48_000.0)
 RPMS = (900.0, 1800.0, 2700.0)
-FAULTS = ("healthy", "outer", "inner", "ball")
 DURATION_S = 4.0
 REFUSED = "refused"
 """Verdict column of a record ``diagnose`` refuses (one-line input error)."""

@@ -15,10 +15,9 @@ import time
 import numpy as np
 from joblib import Parallel, delayed
 
+from ballpass.fault_types import FAULT_TYPES as FAULTS
 from ballpass.simulate.catalogue import CATALOGUE
 from ballpass.simulate.records import RecordSpec, Resonance, Tone, synthesize
-
-FAULTS = ("healthy", "outer", "inner", "ball")
 
 
 def realistic_specs(n: int, model: str, seed: int = 0) -> list[RecordSpec]:

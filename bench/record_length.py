@@ -25,11 +25,11 @@ from ballpass.datasets.sampling import realistic_spec
 from ballpass.diagnose.diagnosis import diagnose_signal
 from ballpass.diagnose.model_store import load_default_model
 from ballpass.diagnose.verdict import UNCERTAIN
+from ballpass.fault_types import FAULT_TYPES as FAULTS
 from ballpass.simulate.catalogue import CATALOGUE
 from ballpass.simulate.records import synthesize
 
 FS_HZ = 12_000.0
-FAULTS = ("healthy", "outer", "inner", "ball")
 
 
 def diagnose_case(bearing: str, fault: str, seed: int, duration_s: float) -> dict:

@@ -25,10 +25,10 @@ from ballpass.datasets.sampling import realistic_spec
 from ballpass.diagnose.diagnosis import diagnose_signal
 from ballpass.diagnose.model_store import load_default_model
 from ballpass.diagnose.verdict import UNCERTAIN
+from ballpass.fault_types import FAULT_TYPES as FAULTS
 from ballpass.simulate.catalogue import CATALOGUE
 from ballpass.simulate.records import synthesize
 
-FAULTS = ("healthy", "outer", "inner", "ball")
 AMPLITUDES = (0.0, 0.01, 0.02, 0.04, 0.06)
 FS_HZ, RPM, DURATION_S = 12_000.0, 1800.0, 10.0
 

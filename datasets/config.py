@@ -39,6 +39,7 @@ from importlib import resources
 from pathlib import Path
 
 from ..errors import InputError
+from ..fault_types import FAULT_TYPES as FAULTS
 from ..simulate.catalogue import CATALOGUE
 from ..simulate.dynamics import MAX_LOAD_N, MAX_SLIP_JITTER
 from ..simulate.kinematics import MAX_RPM, fault_orders
@@ -56,7 +57,6 @@ from .distributions import (
 )
 from .grid import Grid
 
-FAULTS = ("healthy", "outer", "inner", "ball")
 RANDOM_BEARING = "random"
 
 

@@ -41,6 +41,7 @@ import numpy as np
 
 from .. import __version__
 from ..errors import InputError
+from ..fault_types import FAULT_TYPES
 from ..simulate.records import synthesize
 from ..workers import workers_for
 from . import storage
@@ -287,4 +288,4 @@ def generate_dataset(
 
 def _class_counts(faults) -> dict[str, int]:
     counts = Counter(faults)
-    return {name: int(counts.get(name, 0)) for name in ("healthy", "outer", "inner", "ball")}
+    return {name: int(counts.get(name, 0)) for name in FAULT_TYPES}

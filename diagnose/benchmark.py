@@ -44,6 +44,7 @@ from sklearn.model_selection import GroupKFold
 
 from ..datasets import SignalSet, specs_from_labels
 from ..errors import InputError
+from ..fault_types import FAULT_TYPES as CLASS_ORDER
 from ..simulate.geometry import BearingGeometry
 from .fault_bands import FAULT_FAMILIES, family_orders
 from .features import (
@@ -58,8 +59,6 @@ from .features import (
 from .held_out import check_held_out_conditions
 from .rules import rule_diagnosis
 
-CLASS_ORDER = ("healthy", "outer", "inner", "ball")
-"""Classes in the order of every table and figure."""
 MIN_RECORDS_PER_CLASS = 5
 """Records of each class a benchmark needs: every training fold's early-stopping split (10 %,
 stratified) must keep two of each class, whatever the number of folds."""

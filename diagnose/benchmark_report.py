@@ -17,6 +17,7 @@ import pandas as pd
 
 from ..datasets import load_dataset
 from ..errors import InputError
+from ..fault_types import FAULT_OF_FAMILY
 from ..fileio import atomic_path
 from ..jsontext import json_text
 from . import report_plots
@@ -30,7 +31,7 @@ from .benchmark import (
     compute_benchmark,
     gain_free,
 )
-from .fault_bands import FAULT_CLASS, FAULT_FAMILIES
+from .fault_bands import FAULT_FAMILIES
 
 
 def _percent(value: float) -> str:
@@ -127,7 +128,7 @@ def _reading(bench: Benchmark) -> list[str]:
     lines += [s for s in (_trend_sentence(bench, v) for v in CONDITION_VARIABLES) if s]
     for c, ev in bench.evidence.items():
         family = max(FAULT_FAMILIES, key=lambda f: ev.clean_prominence_db[f])
-        lines.append(f"- The typical {c} record's strongest family is {family} ({FAULT_CLASS[family]}): "
+        lines.append(f"- The typical {c} record's strongest family is {family} ({FAULT_OF_FAMILY[family]}): "
                      f"clean harmonics {ev.clean_prominence_db[family]:.1f} dB over the background; over "
                      f"all harmonics it leads the next family by {ev.dominance_db[family]:.1f} dB.")
     return lines

@@ -30,6 +30,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import InputError
+from ..fault_types import FAULT_TYPES
 from ..simulate.catalogue import bearing_by_name
 from ..simulate.geometry import BearingGeometry
 from ..workers import workers_for
@@ -44,7 +45,6 @@ POSITIVE_COLUMNS = ("fs_hz", "rpm", "balls", "ball_diameter_mm", "pitch_diameter
 """Manifest columns that must hold a finite number > 0 (``fs_hz`` and ``rpm`` may be empty)."""
 UNKNOWN_ALLOWED = ("fs_hz", "rpm", "size_mm")
 """Manifest columns whose empty cells mean "unknown" (see the module docstring)."""
-FAULT_TYPES = ("healthy", "outer", "inner", "ball")
 FAULT_SYNONYMS = {"normal": "healthy", "none": "healthy", "good": "healthy",
                   "outer race": "outer", "or": "outer", "inner race": "inner", "ir": "inner",
                   "rolling element": "ball", "roller": "ball", "b": "ball"}

@@ -27,8 +27,6 @@ FAULT_FAMILIES = ("bpfo", "bpfi", "two_bsf")
 LINE_FAMILIES = (*FAULT_FAMILIES, "ftf")
 """Every family read in the envelope spectrum, in column order."""
 
-FAULT_CLASS = {"bpfo": "outer", "bpfi": "inner", "two_bsf": "ball"}
-"""The defect each fault family points to."""
 
 
 def family_orders(

@@ -38,7 +38,8 @@ from sklearn.model_selection import GroupKFold, cross_val_predict
 from sklearn.pipeline import Pipeline
 from threadpoolctl import threadpool_limits
 
-FAULT_TYPES = ("healthy", "outer", "inner", "ball")
+from ..fault_types import FAULT_TYPES
+
 SIZE_QUANTILES = (0.1, 0.5, 0.9)
 
 

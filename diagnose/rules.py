@@ -23,7 +23,8 @@ import numpy as np
 import pandas as pd
 
 from ..errors import InputError
-from .fault_bands import FAULT_CLASS, FAULT_FAMILIES
+from ..fault_types import FAULT_OF_FAMILY
+from .fault_bands import FAULT_FAMILIES
 
 DETECT_DB = 13.0
 """Clean prominence (dB over background) the best fault family needs to call a fault."""
@@ -65,7 +66,7 @@ def rule_diagnosis(
     rows = np.arange(len(features))
     best_prominence = prominence[rows, best]
     best_dominance = dominance[rows, best]
-    fault = np.array([FAULT_CLASS[f] for f in FAULT_FAMILIES])[best]
+    fault = np.array([FAULT_OF_FAMILY[f] for f in FAULT_FAMILIES])[best]
     label = np.where(best_prominence < detect_db, "healthy",
                      np.where(best_dominance < margin_db, "uncertain", fault))
     return pd.DataFrame(

@@ -31,6 +31,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ..fault_types import FAMILY_OF_FAULT
 from .band_tones import Tone
 from .electrical_lines import MIN_TONES, LineTones
 from .fault_bands import FAULT_FAMILIES, LINE_FAMILIES, sideband_orders, unexplained_harmonics
@@ -42,8 +43,6 @@ from .rules import DETECT_DB
 from .shaft_speed import MIN_SHAFT_LINES, SHAFT_HARMONICS
 from .verdict import UNCERTAIN, LineEvidence
 
-FAMILY_OF_FAULT = {"outer": "bpfo", "inner": "bpfi", "ball": "two_bsf"}
-"""The line family of each fault type."""
 _FAMILY_ROWS = {fault: FAULT_FAMILIES.index(family) for fault, family in FAMILY_OF_FAULT.items()}
 """Each fault type's row in per-family arrays ordered as :data:`FAULT_FAMILIES`."""
 EVIDENCE_DB = DETECT_DB

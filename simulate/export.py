@@ -12,6 +12,7 @@ from scipy.io import wavfile
 
 from .. import __version__
 from ..errors import InputError
+from ..fault_types import FAMILY_OF_FAULT
 from ..fileio import atomic_path, check_new_file
 from ..jsontext import json_text
 from .dynamics import BearingCase, Defect
@@ -168,7 +169,7 @@ def plot_signal(path: Path, time_s: np.ndarray, signal: np.ndarray, unit: str,
              title=f"{case.geometry.name}, {case.shaft_hz * 60:g} rpm, {case.load_n:g} N, "
                    f"defect: {case.defect.location}")
     ax_f.plot(freqs, spectrum, lw=0.7)
-    key = {"outer": "bpfo", "inner": "bpfi", "ball": "two_bsf"}.get(case.defect.location, "bpfo")
+    key = FAMILY_OF_FAULT.get(case.defect.location, "bpfo")
     for k in range(1, 11):
         ax_f.axvline(k * lines[key], color="tab:red", lw=0.5, alpha=0.5)
     ax_f.set(xlim=(0, min(fs_hz / 2, 12 * lines[key])), xlabel="frequency (Hz)",

@@ -35,6 +35,7 @@ from typing import Any, Literal
 import numpy as np
 
 from ..errors import InputError
+from ..fault_types import FaultType
 from .confounders import (
     SPIKE_MIN_GAP_S,
     Tone,
@@ -62,7 +63,6 @@ from .resonance import Resonance, decimate, oversampling_factor, structural_ring
 __all__ = ["STANDARD_GRAVITY", "FaultType", "RecordSpec", "Resonance", "SignalModel", "Tone",
            "synthesize"]
 
-FaultType = Literal["healthy", "outer", "inner", "ball"]
 SignalModel = Literal["2dof", "impulse"]
 Units = Literal["m/s^2", "g"]
 
