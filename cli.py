@@ -259,7 +259,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from .diagnose.features import top_line_order
     from .diagnose.preprocess import check_rate
     from .diagnose.readers import MAX_SAMPLES
-    from .simulate.export import write_simulation  # heavy imports only when simulating
+    from .simulate_command import write_simulation  # heavy imports only when simulating
 
     geometry = bearing_from_args(args)
     check_rate(args.fs, top_line_order(geometry) * args.rpm / 60.0, what="--fs",
@@ -278,7 +278,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
                          f"give --fs {round(args.fs)} or write .csv or .npy")
     if args.plot is not None and args.plot.suffix.lower() != ".png":   # nor the recording, nor its JSON
         raise InputError(f"--plot writes a PNG; give a name ending in .png (not {args.plot})")
-    return write_simulation(args, geometry)
+    write_simulation(args, geometry)
+    return EXIT_OK
 
 
 def _add_simulate(sub) -> None:
@@ -486,7 +487,7 @@ def _diagnosis_tasks(path: Path, args: argparse.Namespace, given: BearingGeometr
     without reading the file."""
     if not path.exists():          # before the diagnosis's imports (seconds) for a mistyped name
         raise missing_file(path)
-    from .diagnose.diagnosis import geometry_from_metadata, sidecar_metadata
+    from .sidecar import geometry_from_metadata, sidecar_metadata
 
     geometry = given or geometry_from_metadata(sidecar_metadata(path))
     if geometry is None:

@@ -35,6 +35,7 @@ import numpy as np
 from scipy.signal import resample_poly, welch
 
 from ..errors import ColumnNotFound, InputError
+from ..sidecar import sidecar_metadata, sidecar_number
 from ..simulate.geometry import BearingGeometry
 from ..simulate.kinematics import MAX_RPM, fault_orders
 from .band_tones import dominant_tones, without_tones
@@ -780,35 +781,3 @@ def _order_tracked(rec, path: Path, fs_hz: float | None, channel: _SpeedChannel,
         return angular_resample(rec.signal, rec.fs_hz, marks, per_rev, shaft_hz=shaft_hz), notes
     except InputError as exc:
         raise InputError(f"{path}: {exc}") from None
-
-
-def sidecar_metadata(path: Path) -> dict:
-    """The JSON ``ballpass simulate`` writes beside its recording (geometry, shaft speed), if it
-    describes a file of this one's type (``x.json`` of ``x.csv`` says nothing of ``x.npy``)."""
-    from ..simulate.export import read_sidecar
-
-    sidecar = path.with_suffix(".json")
-    if path.suffix == ".json" or not sidecar.is_file():
-        return {}
-    meta = read_sidecar(sidecar)
-    return meta if Path(str(meta.get("data_file", ""))).suffix == path.suffix else {}
-
-
-def sidecar_number(meta: dict, key: str) -> float | None:
-    """``meta[key]`` if it is a finite positive number (a rate in Hz, a shaft speed in Hz), else
-    None: a JSON edited by hand may hold anything."""
-    value = meta.get(key)
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        return None
-    return float(value) if math.isfinite(value) and value > 0 else None
-
-
-def geometry_from_metadata(meta: dict) -> BearingGeometry | None:
-    """The bearing geometry recorded in a ``ballpass simulate`` JSON."""
-    fields = meta.get("geometry")
-    if not isinstance(fields, dict):
-        return None
-    try:
-        return BearingGeometry(**fields)
-    except (TypeError, InputError):
-        return None

@@ -126,7 +126,7 @@ def test_realistic_records_cap_the_depth_as_the_training_sets_do_unless_told(tmp
 def test_simulate_keeps_the_json_of_another_recording(tmp_path):
     """x.npy's JSON would replace x.csv's: refused without --force, naming x.csv; with it, x.csv's
     bearing and speed are no longer read from a JSON that describes x.npy."""
-    from ballpass.diagnose.diagnosis import sidecar_metadata
+    from ballpass.sidecar import sidecar_metadata
 
     first, second = tmp_path / "x.csv", tmp_path / "x.npy"
     base = ["simulate", "--duration", "0.2", "--fault", "outer"]
