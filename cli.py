@@ -8,6 +8,7 @@ line on stderr and exit code 2.
 from __future__ import annotations
 
 import argparse
+import functools
 import glob
 import math
 import os
@@ -624,17 +625,10 @@ def _add_train(sub) -> None:
 # ----------------------------------------------------------------------------- evaluate
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
-    from .diagnose.diagnosis import diagnose_file
-    from .diagnose.evaluate import evaluate_manifest, format_evaluation
+    from .diagnose.evaluate import diagnose_with_model, evaluate_manifest, format_evaluation
 
     _model_from_args(args)                   # a bad model file is refused before any work
-    model_path, rpm_auto = args.model, args.rpm_auto
-
-    def diagnose(path, *, rpm, **options):   # worker processes load the model once each
-        from .diagnose.model_store import model_at
-
-        return diagnose_file(path, model_at(model_path), rpm="auto" if rpm_auto else rpm, **options)
-
+    diagnose = functools.partial(diagnose_with_model, model_path=args.model, rpm_auto=args.rpm_auto)
     result = evaluate_manifest(args.manifest, diagnose, resample_hz=args.resample,
                                progress=not args.quiet, n_jobs=args.jobs)
     if args.json:

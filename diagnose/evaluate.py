@@ -237,7 +237,7 @@ def evaluate_manifest(manifest: str | Path, diagnose: DiagnoseFn | None = None,
     from joblib import Parallel, delayed
     from tqdm import tqdm
 
-    manifest, diagnose = Path(manifest), diagnose or _with_the_shipped_model
+    manifest, diagnose = Path(manifest), diagnose or diagnose_with_model
     table = read_manifest(manifest)
     tasks = (delayed(_evaluate_row)(diagnose, row, index, resample_hz)
              for index, (_, row) in enumerate(table.iterrows()))
@@ -251,14 +251,17 @@ def evaluate_manifest(manifest: str | Path, diagnose: DiagnoseFn | None = None,
     return summarise(records)
 
 
-def _with_the_shipped_model(path: Path, **options) -> Diagnosis:
-    """:func:`~ballpass.diagnose.diagnosis.diagnose_file` with the shipped model, loaded once per
-    worker process (a module-level function: joblib workers import it rather than unpickle a
-    model with every task)."""
+def diagnose_with_model(path: Path, *, rpm: float | str | None, model_path: Path | None = None,
+                        rpm_auto: bool = False, **options) -> Diagnosis:
+    """:func:`~ballpass.diagnose.diagnosis.diagnose_file` with the model at ``model_path`` (None:
+    the shipped one), loaded once per worker process (a module-level function: joblib workers
+    import it rather than unpickle a model with every task); ``rpm_auto`` reads every speed
+    from the signal instead of ``rpm``. The CLI passes it to :func:`evaluate_manifest` as a
+    ``functools.partial``."""
     from .diagnosis import diagnose_file
     from .model_store import model_at
 
-    return diagnose_file(path, model_at(None), **options)
+    return diagnose_file(path, model_at(model_path), rpm="auto" if rpm_auto else rpm, **options)
 
 
 def _evaluate_row(diagnose: DiagnoseFn, row: pd.Series, index: int, resample_hz: float | None) -> dict:

@@ -125,7 +125,7 @@ class FeatureOptions:
             raise InputError(f"analysis rate must be positive, got {self.analysis_fs_hz!r}")
 
 
-def feature_names(harmonics: int = 5) -> list[str]:
+def feature_names(harmonics: int = FeatureOptions.harmonics) -> list[str]:
     """Names of the feature columns, in order (see the module docstring)."""
     names = [f"{where}_{stat}" for where in ("time", "band") for stat in TIME_FEATURES]
     for family in LINE_FAMILIES:
@@ -482,12 +482,12 @@ class FeatureExtractor(TransformerMixin, BaseEstimator):
         fs_hz: float = ANALYSIS_FS_HZ,
         shaft_hz: float | ArrayLike | None = None,
         geometry: BearingGeometry | Sequence[BearingGeometry] | None = None,
-        harmonics: int = 5,
-        slip_tolerance: float = 0.05,
-        line_width: float = 0.005,
-        clean_tolerance: float = 0.02,
-        prewhiten: bool = False,
-        analysis_fs_hz: float = ANALYSIS_FS_HZ,
+        harmonics: int = FeatureOptions.harmonics,
+        slip_tolerance: float = FeatureOptions.slip_tolerance,
+        line_width: float = FeatureOptions.line_width,
+        clean_tolerance: float = FeatureOptions.clean_tolerance,
+        prewhiten: bool = FeatureOptions.prewhiten,
+        analysis_fs_hz: float = FeatureOptions.analysis_fs_hz,
         columns: Sequence[str] | None = None,
         n_jobs: int = 1,
     ) -> None:
