@@ -253,8 +253,8 @@ class DatasetConfig:
             raise InputError("give the number of records: --n N, or n = N in the config file")
         samples = self.fs_hz * self.duration_s
         if round(samples) < 2:
-            raise InputError(f"a record of {self.duration_s} s at {self.fs_hz} Hz has no samples; "
-                             "lengthen duration_s")
+            raise InputError(f"a record of {self.duration_s:g} s at {self.fs_hz:g} Hz is less than two "
+                             "samples; lengthen duration_s (--duration)")
         if samples > MAX_CHUNK_SAMPLES:
             raise InputError(f"a record of {self.duration_s:g} s at {self.fs_hz:g} Hz is {samples:.3g} "
                              f"samples, more than one chunk holds ({MAX_CHUNK_SAMPLES:.0e}); shorten "

@@ -135,6 +135,7 @@ def test_grid_from_command_line():
     ("n = 5\n", {"params": ["rpm"]}, "KEY=VALUE"),
     ("n = 5\n", {"params": ["rpm=uniform:1,x"]}, "not a number"),
     ("n = 5\nduration_s = 1e6\n", {}, "9e+09 samples, more than one chunk holds"),
+    ("n = 5\nduration_s = 0.0001\n", {}, "0.0001 s at 9000 Hz is less than two samples"),
     ("n = 500\nduration_s = 10\nfs_hz = 25600\n", {}, "give chunk_size (--chunk-size) 78 or less"),
     ("n = 5\n", {"params": ["gain=1e308"]}, "gain: 1e+308 is outside"),
     ("n = 5\n", {"params": ["rub_level=1e308"]}, "rub_level: 1e+308 is outside"),
