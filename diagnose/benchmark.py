@@ -52,12 +52,11 @@ from .features import (
     EnvelopeEvidence,
     FeatureOptions,
     envelope_evidence,
-    extract_features,
     feature_names,
-    max_shaft_hz,
 )
 from .held_out import check_held_out_conditions
 from .rules import rule_diagnosis
+from .set_features import features_of_set
 
 MIN_RECORDS_PER_CLASS = 5
 """Records of each class a benchmark needs: every training fold's early-stopping split (10 %,
@@ -76,9 +75,6 @@ LOG_VARIABLES = ("size_mm",)
 CONDITION_KEYS = ("bearing", "n_balls", "ball_diameter_m", "pitch_diameter_m", "contact_angle_rad",
                   "shaft_hz", "fault", "defect_length_m")
 """Label columns that make a condition when the labels carry no ``condition`` id."""
-
-BLOCK_RECORDS = 512
-"""Records read and analysed together (bounds memory: 512 one-second 9 kHz records ~ 37 MB)."""
 
 TOP_FEATURES = 10
 """Rows of each top-feature table in the report."""
@@ -470,59 +466,6 @@ def confusion(truth: ArrayLike, predicted: ArrayLike, rows: tuple[str, ...],
     return table.reindex(index=list(rows), columns=list(columns), fill_value=0).astype(int)
 
 
-def dataset_features(signals: SignalSet, shaft_hz: ArrayLike, geometries: list[BearingGeometry], *,
-                     n_jobs: int = 1, block_records: int = BLOCK_RECORDS, progress: bool = False,
-                     **options) -> tuple[pd.DataFrame, NDArray[np.int64]]:
-    """Features of every record of a dataset that its sampling rate can analyse.
-
-    Parameters
-    ----------
-    signals : SignalSet, shape (N, T)
-    shaft_hz : array_like, shape (N,)
-        Shaft frequency of every record (Hz).
-    geometries : list of BearingGeometry, length N
-        Bearing of every record.
-    n_jobs : int
-        Processes of :func:`~ballpass.diagnose.features.extract_features`.
-    block_records : int
-        Records read from disk and analysed per call.
-    progress : bool
-        tqdm progress bar on stderr.
-    **options
-        :class:`~ballpass.diagnose.features.FeatureOptions` fields.
-
-    Returns
-    -------
-    features : pandas.DataFrame, shape (M, ...)
-        :func:`extract_features` columns, index ``0..M-1``.
-    kept : ndarray of int, shape (M,)
-        Positions of the analysed records in ``signals``; the others have fault lines beyond
-        what the sampling rate shows.
-    """
-    from tqdm import tqdm
-
-    shaft_hz = np.asarray(shaft_hz, dtype=float)
-    if not len(shaft_hz) == len(geometries) == len(signals):
-        raise InputError(f"give one shaft speed and one geometry per record ({len(signals)}), got "
-                         f"{len(shaft_hz)} and {len(geometries)}")
-    fastest: dict[BearingGeometry, float] = {}
-    for g in geometries:
-        if g not in fastest:
-            fastest[g] = max_shaft_hz(g, signals.fs_hz, **options)
-    kept = np.flatnonzero(shaft_hz <= np.array([fastest[g] for g in geometries]))
-    parts = []
-    with tqdm(total=len(kept), unit="rec", desc="features", disable=not progress) as bar:
-        for start in range(0, len(kept), block_records):
-            rows = kept[start:start + block_records]
-            parts.append(extract_features(signals[rows], signals.fs_hz, shaft_hz[rows],
-                                          [geometries[i] for i in rows], n_jobs=n_jobs, **options))
-            bar.update(len(rows))
-    if not parts:
-        raise InputError("no record of the dataset can be analysed at its sampling rate "
-                         f"({signals.fs_hz:g} Hz): generate it at a higher --fs or lower --set rpm")
-    return pd.concat(parts, ignore_index=True), kept
-
-
 @dataclass
 class Benchmark:
     """Everything :func:`compute_benchmark` measured (tables as in the module docstring)."""
@@ -644,7 +587,7 @@ def compute_benchmark(signals: SignalSet, labels: pd.DataFrame, *, n_jobs: int =
         raise InputError("jobs must be a number of processes >= 1, or -1 for every core")
     check_held_out_conditions(labels["fault"], condition_groups(labels), 2, min_records=MIN_RECORDS_PER_CLASS)
     geometries = [spec.geometry for spec in specs_from_labels(labels)]
-    table, kept = dataset_features(signals, labels["shaft_hz"], geometries, n_jobs=n_jobs,
+    table, kept = features_of_set(signals, labels["shaft_hz"], geometries, n_jobs=n_jobs,
                                    progress=progress, **options)
     geometries = [geometries[i] for i in kept]
     used = labels.iloc[kept].reset_index(drop=True)

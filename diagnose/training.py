@@ -71,10 +71,10 @@ def _features_of(signals, labels: pd.DataFrame, path: Path, n_jobs: int, progres
     """Features of every record of a loaded set (``signals``, ``labels``; ``path`` names it in
     the refusal of records the set's rate cannot show)."""
     from ..datasets import specs_from_labels
-    from .benchmark import dataset_features as block_features
+    from .set_features import features_of_set
 
     geometries = [spec.geometry for spec in specs_from_labels(labels)]
-    features, kept = block_features(signals, labels["shaft_hz"], geometries, n_jobs=n_jobs,
+    features, kept = features_of_set(signals, labels["shaft_hz"], geometries, n_jobs=n_jobs,
                                     progress=progress)
     if len(kept) < len(labels):
         raise InputError(f"{path}: {len(labels) - len(kept)} records have fault lines beyond what "

@@ -14,7 +14,6 @@ from ballpass.datasets import generate_dataset, load_config, load_dataset, specs
 from ballpass.diagnose.benchmark import (
     accuracy_by_condition,
     condition_groups,
-    dataset_features,
     equal_count_bins,
     family_gap,
     fisher_ratio,
@@ -22,6 +21,7 @@ from ballpass.diagnose.benchmark import (
 )
 from ballpass.diagnose.benchmark_report import FIGURES, TABLES, check_report_folder
 from ballpass.diagnose.features import extract_features, max_shaft_hz
+from ballpass.diagnose.set_features import features_of_set
 from ballpass.errors import InputError
 from ballpass.simulate.catalogue import CATALOGUE
 from ballpass.simulate.geometry import BearingGeometry
@@ -98,17 +98,17 @@ def test_outer_race_dominance_separates_outer_from_the_rest(report):
     assert table.loc["time_rms", "fisher_ratio"] < 0.3 < table.loc["bpfo_clean_dominance_db", "fisher_ratio"]
 
 
-def test_dataset_features_in_blocks_equal_one_batch_and_leave_out_too_fast_records(dataset):
+def test_set_features_in_blocks_equal_one_batch_and_leave_out_too_fast_records(dataset):
     signals, labels = load_dataset(dataset)
     geometries = [spec.geometry for spec in specs_from_labels(labels)]
     shaft_hz = labels["shaft_hz"].to_numpy().copy()
     fits = shaft_hz <= [max_shaft_hz(g, signals.fs_hz) for g in geometries]
     shaft_hz[[3, 11]] = 2000.0  # fault lines far beyond what 9 kHz shows
     fits[[3, 11]] = False
-    table, kept = dataset_features(signals, shaft_hz, geometries, block_records=17)
+    table, kept = features_of_set(signals, shaft_hz, geometries, block_records=17)
     assert np.array_equal(kept, np.flatnonzero(fits))
     with pytest.raises(InputError, match="one geometry per record"):
-        dataset_features(signals, shaft_hz[:5], geometries[:5])
+        features_of_set(signals, shaft_hz[:5], geometries[:5])
     whole = extract_features(signals[kept], signals.fs_hz, shaft_hz[kept], [geometries[i] for i in kept])
     pd.testing.assert_frame_equal(table, whole)
 
