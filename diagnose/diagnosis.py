@@ -55,7 +55,7 @@ from .order_tracking import (
 )
 from .preprocess import ANALYSIS_FS_HZ, RateTooLow, check_rate, rational_ratio, required_rate_hz
 from .readers import MAX_SAMPLES, read_recording
-from .shaft_speed import SEARCH_MIN_HZ, SPEED_TOLERANCE
+from .shaft_speed import SEARCH_MIN_HZ, SPEED_TOLERANCE, shaft_lines_show
 from .signal_checks import CLIPPED, WHITE_FLATNESS, check_signal, spectral_flatness
 from .speed_scaling import (
     BandShift,
@@ -232,7 +232,11 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         reasons.append("parts far louder than the rest were left out, and they may be the fault "
                        "itself (loud at part of the load): the rest alone cannot call the machine sound")
     flatness = spectral_flatness(head, fs_hz)
-    if flatness > WHITE_FLATNESS:
+    if flatness > WHITE_FLATNESS and shaft_lines_show(head, fs_read, shaft_read):
+        warnings.append(f"the spectrum is flat like white noise (flatness {flatness:.2f}) but for its "
+                        "shaft lines: no structural resonance shows for impacts to ring in; check "
+                        "that the sensor is mounted firmly")
+    elif flatness > WHITE_FLATNESS:
         warnings.append(f"the spectrum is flat like white noise (flatness {flatness:.2f}): no "
                         "resonance or shaft line shows; check that the sensor is mounted, powered "
                         "and not drowned in electrical noise")

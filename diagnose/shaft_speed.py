@@ -263,6 +263,15 @@ def read_shaft_speed(signal: NDArray[np.float64], fs_hz: float, nominal_hz: floa
     return ShaftSpectrum(signal, fs_hz).comb_near(nominal_hz, tolerance)
 
 
+def shaft_lines_show(signal: NDArray[np.float64], fs_hz: float, shaft_hz: float) -> bool:
+    """True when a shaft comb within :data:`SPEED_TOLERANCE` of ``shaft_hz`` (Hz) stands out in
+    ``signal`` (shape (T,)): its 1x and :data:`RIVAL_SHAFT_LINES` harmonics in all at
+    :data:`SHAFT_LINE_DB`. The sensor then sees the machine turn, however flat the rest."""
+    _, lines_db = ShaftSpectrum(signal, fs_hz).comb_near(shaft_hz)
+    seen = lines_db >= SHAFT_LINE_DB
+    return bool(seen[0] and seen.sum() >= RIVAL_SHAFT_LINES)
+
+
 class ShaftSpectrum:
     """One record's (shape (T,)) spectrum at ``fs_hz`` (Hz), prepared once for reading its shaft
     comb near several nominal speeds (:meth:`comb_near`, as :func:`read_shaft_speed` reads one)."""

@@ -624,6 +624,23 @@ def test_a_step_or_dropout_is_left_out_and_the_rest_diagnosed(small_model):
         assert starts[0] < 1.0 and starts[-1] > 4.0           # windows on both sides are read
 
 
+def test_white_noise_with_shaft_lines_is_a_turning_machine_not_a_dead_sensor(small_model):
+    """A spectrum flat but for the shaft's 1x-3x (a sound machine under a noisy sensor) shows a
+    machine turning: it is diagnosed, with a warning that no resonance shows; without the
+    lines (a sensor hearing only its own noise) the call is uncertain."""
+    model, _ = small_model
+    fs, shaft_hz = 25600.0, 1797.0 / 60.0
+    rng = np.random.default_rng(1)
+    t = np.arange(round(10 * fs)) / fs
+    noise = rng.standard_normal(t.size)
+    lines = sum(0.3 / k * np.sin(2 * np.pi * k * shaft_hz * t + k) for k in (1, 2, 3))
+    turning = diagnose_signal(noise + lines, fs, bearing_by_name("6205"), model, rpm=1797.0)
+    dead = diagnose_signal(noise, fs, bearing_by_name("6205"), model, rpm=1797.0)
+    assert any("flat like white noise" in w and "but for its shaft lines" in w for w in turning.warnings)
+    assert not any("white-noise spectrum" in r for r in turning.reasons)
+    assert dead.verdict == UNCERTAIN and any("white-noise spectrum" in r for r in dead.reasons)
+
+
 def test_a_spike_in_a_short_recording_is_left_out_when_the_speed_is_estimated_too(small_model):
     """A 4 s recording holds too few blocks of the slowest shaft ``--rpm auto`` searches (5 Hz) to
     find a burst in, so a spike 10000 times the rms was kept, flattened the spectrum ("white
