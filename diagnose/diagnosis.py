@@ -54,7 +54,7 @@ from .order_tracking import (
     speed_marks,
 )
 from .preprocess import ANALYSIS_FS_HZ, RateTooLow, check_rate, rational_ratio, required_rate_hz
-from .readers import MAX_SAMPLES, read_recording
+from .readers import MAX_SAMPLES, rate_from_time, read_recording
 from .shaft_speed import SEARCH_MIN_HZ, SPEED_TOLERANCE, shaft_lines_show
 from .signal_checks import CLIPPED, WHITE_FLATNESS, check_signal, spectral_flatness
 from .speed_scaling import (
@@ -96,6 +96,9 @@ MIN_WINDOW_AGREEMENT = 2 / 3
 "uncertain"."""
 MAX_WINDOWS = 64
 """Windows analysed at most (spread evenly over a long recording)."""
+MS_TIME_MAX_HZ = 1000.0
+"""A rate read from a time column at or under this (Hz) may be a time in milliseconds read as
+seconds: a refusal for a rate too low then says what rate that would be."""
 SHORTEST_RECORD_S = 0.5
 """Shortest recording diagnosed (s) when the model's windows are longer: a recording shorter
 than a window is read as one window, and the features then ask for 3 spectral bins between
@@ -714,10 +717,12 @@ def diagnose_file(path: str | Path, model: BearingDiagnosisModel, *, geometry: B
                                speed_source=source, speed_range_hz=speed_range)
     except InputError as exc:   # name the file (the signal checks do not know it), and where a
         too_low = isinstance(exc, RateTooLow)   # refused rate came from
+        in_ms = (f"; a time in milliseconds would give {rec.fs_hz * 1000:.6g} Hz"
+                 if rate_from_time(rec.fs_origin) and rec.fs_hz <= MS_TIME_MAX_HZ else "")
         said = (f" (after resampling to {resample_hz:g} Hz: resample to a higher rate)"
                 if too_low and resample_hz is not None else
                 f" (fs {rec.fs_hz:.6g} Hz from {rec.fs_origin}: if that is not the recording's rate, "
-                f"give {rate_option})" if too_low and rec.fs_origin else "")
+                f"give {rate_option}{in_ms})" if too_low and rec.fs_origin else "")
         raise type(exc)(f"{path}: {exc}{said}") from None
 
 

@@ -24,7 +24,7 @@ import scipy.io
 from scipy.io import wavfile
 
 from ..errors import ColumnNotFound, InputError, SeveralSignals, missing_file
-from .text_tables import FileSignal, listing, looks_like_time, read_text_table
+from .text_tables import TIME_COLUMN_ORIGIN, FileSignal, listing, looks_like_time, read_text_table
 
 MAX_SAMPLES = 20_000_000
 """Default largest signal accepted (160 MB of float64: over 6 min at 51.2 kHz)."""
@@ -204,6 +204,11 @@ def _resolve_fs(path: Path, given: float | None, from_file: float | None,
 
 
 # ----------------------------------------------------------------------------- arrays
+
+def rate_from_time(origin: str | None) -> bool:
+    """Whether a recording's ``fs_origin`` is a time column or channel (whose unit is taken as s)."""
+    return origin is not None and (origin == _TIME_CHANNEL or origin.startswith(TIME_COLUMN_ORIGIN))
+
 
 def _pick_channel(path: Path, array: np.ndarray, column: str | int | None, max_samples: int, *,
                   frames: bool = False):

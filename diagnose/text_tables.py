@@ -23,6 +23,8 @@ import pandas as pd
 
 from ..errors import ColumnNotFound, InputError
 
+TIME_COLUMN_ORIGIN = "the time column"
+"""How the rate read from a table's time column is introduced (its name follows)."""
 SNIFF_BYTES = 1 << 20
 """Bytes read to sniff the layout; the first line must end within them."""
 SNIFF_LINES = 400
@@ -133,7 +135,7 @@ def read_text_table(path: Path, *, column: str | int | None, fs_given: bool, max
     notes = [*notes, *role_notes, *pick_notes]
     fs_hz = origin = None
     if time_col is not None:
-        origin = f"the time column {names[time_col]!r}"
+        origin = f"{TIME_COLUMN_ORIGIN} {names[time_col]!r}"
         fs_hz = _fs_from_time(path, layout, frame[time_col].to_numpy() * scale, names[time_col], fs_given,
                               notes)
     return FileSignal(values, names[value], fs_hz, tuple(notes), tuple(names[j] for j in signals),

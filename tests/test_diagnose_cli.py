@@ -395,8 +395,8 @@ def test_a_rate_too_low_says_where_it_came_from(small_model_file, tmp_path, caps
     path.write_text("time,accel\n" + "\n".join(f"{i / 12:.6f},{v:.6f}" for i, v in enumerate(x)) + "\n")
     base = ["diagnose", str(path), "--model", str(small_model_file), "--bearing", "6205", "--rpm", "1796"]
     assert main(base) == 2
-    assert "(fs 12 Hz from the time column 'time': if that is not the recording's rate, give --fs HZ)" in (
-        capsys.readouterr().err)
+    assert ("(fs 12 Hz from the time column 'time': if that is not the recording's rate, give --fs HZ; a "
+            "time in milliseconds would give 12000 Hz)") in capsys.readouterr().err
     assert main([*base, "--fs", "1000"]) == 2
     assert "from the time column" not in capsys.readouterr().err
     # a rate given over the time column's: one note, not one per rate
