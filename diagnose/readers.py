@@ -69,7 +69,8 @@ class Recording:
         Every signal the file holds, as ``column`` values (empty: only the one read).
     stored_rpm : tuple of (str, float) or None
         A shaft speed the file stores (a MATLAB scalar ``*RPM`` variable, e.g. CWRU's
-        ``X105RPM``): its name and value, rpm.
+        ``X105RPM``; MFPT's ``bearing.rate`` in Hz beside its ``bearing.sr``): its name and
+        value, rpm.
     fs_origin : str or None
         Where the rate was read, when it came from the file (e.g. "the WAV header"); None when
         the caller gave it or nothing did.
@@ -368,7 +369,8 @@ def _read_mat(path: Path, column: str | int | None, max_samples: int) -> FileSig
     stored_fs = _mat_fs(path, entries, load)
     fs_hz, fs_origin = ((stored_fs[1], f"the variable {stored_fs[0]}") if stored_fs else
                         (time_fs_hz, _TIME_CHANNEL if time_fs_hz else None))
-    speed = _mat_scalar(path, entries, load, lambda name: name.lower().endswith("rpm"))
+    speed = (_mat_scalar(path, entries, load, lambda name: name.lower().endswith("rpm"))
+             or _mat_shaft_rate(path, entries, load, stored_fs))
     label = name if np.squeeze(array).ndim == 1 else f"{name}:{index}"
     return FileSignal(signal, label, fs_hz, tuple(notes), _channel_names(candidates), speed, fs_origin)
 
@@ -606,6 +608,18 @@ def _mat_fs(path: Path, entries, load) -> tuple[str, float] | None:
     """The variable and sampling rate (Hz) stored in a scalar such as ``fs`` or ``Fs``, if there
     is one."""
     return _mat_scalar(path, entries, load, lambda name: name.lower() in _MAT_FS_NAMES)
+
+
+def _mat_shaft_rate(path: Path, entries, load,
+                    stored_fs: tuple[str, float] | None) -> tuple[str, float] | None:
+    """MFPT's convention: a struct holding the sampling rate (``bearing.sr``) and a scalar
+    ``rate`` beside it, the shaft speed in Hz; as (name, rpm). None unless both are there and
+    the rate is below Nyquist (a second sampling rate is not a shaft speed)."""
+    struct = stored_fs[0].rpartition(".")[0] if stored_fs else ""
+    found = _mat_scalar(path, entries, load, lambda name: name.lower() == "rate") if struct else None
+    if found is None or found[0].rpartition(".")[0] != struct or not 0 < found[1] < stored_fs[1] / 2:
+        return None
+    return f"{found[0]} ({found[1]:g} Hz)", 60.0 * found[1]
 
 
 def _mat_scalar(path: Path, entries, load, wanted) -> tuple[str, float] | None:

@@ -576,6 +576,11 @@ def test_mat_struct_fields_are_variables_and_carry_the_rate(tmp_path):
     rec = read_recording(tmp_path / "mfpt.mat")
     np.testing.assert_array_equal(rec.signal, gs)
     assert rec.column == "bearing.gs" and rec.fs_hz == 97656
+    assert rec.stored_rpm == ("bearing.rate (25 Hz)", 1500.0)     # MFPT's shaft rate, Hz, beside sr
+    for layout in ({"gs": gs[:, None], "rate": 25.0},            # no sampling rate beside it
+                   {"gs": gs[:, None], "sr": 97656.0, "rate": 48828.0}):   # a second sampling rate
+        scipy.io.savemat(tmp_path / "rate.mat", {"bearing": layout})
+        assert read_recording(tmp_path / "rate.mat", fs_hz=97656).stored_rpm is None
     channels = np.zeros((1, 2), dtype=[("Name", "O"), ("Data", "O"), ("Unit", "O")])
     channels[0, 0] = ("force", force[None, :], "N")
     channels[0, 1] = ("vibration_1", vib[None, :], "m/s^2")
