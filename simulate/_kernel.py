@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from .dynamics import catmull_rom, kinematic_time
+from .dynamics import BALL_DEFECT, INNER_DEFECT, NO_DEFECT, OUTER_DEFECT, catmull_rom, kinematic_time
 
 try:
     import numba
@@ -34,13 +34,13 @@ def _relief(code, width, depth, defect_angle, shaft, spin_per_cage, phase, ball_
     ``tau`` (s); a ball defect spins ``spin_per_cage`` radians per radian its ball travels from
     its initial ``phase`` (rad).
     """
-    if code == 1 or code == 2:
-        race = defect_angle + shaft * tau if code == 2 else defect_angle
+    if code == OUTER_DEFECT or code == INNER_DEFECT:
+        race = defect_angle + shaft * tau if code == INNER_DEFECT else defect_angle
         psi = (ball_angle - race) % TWO_PI
         if psi < width:
             return depth * math.sin(math.pi * psi / width)
         return 0.0
-    if code == 3 and j == 0:
+    if code == BALL_DEFECT and j == 0:
         spin_angle = defect_angle + spin_per_cage * (ball_angle - phase)
         for offset in (0.0, math.pi):
             psi = (spin_angle - offset) % TWO_PI
@@ -80,7 +80,7 @@ def _contact_force(t, x, y, rec, knots):
             s = math.sin(angle)
         delta = x * c + y * s - clearance
         # The defect only ever lowers the deflection: balls out of contact stay out.
-        if delta > 0.0 and code != 0:
+        if delta > 0.0 and code != NO_DEFECT:
             delta -= _relief(code, width, depth, defect_angle, shaft, spin / cage, phase, angle, j, tau)
         if delta > 0.0:
             force = stiffness * delta * math.sqrt(delta)

@@ -58,7 +58,10 @@ from .kinematics import fault_orders
 
 DefectLocation = Literal["none", "outer", "inner", "ball"]
 DepthModel = Literal["paper", "geometric"]
-DEFECT_CODES: dict[str, int] = {"none": 0, "outer": 1, "inner": 2, "ball": 3}
+NO_DEFECT, OUTER_DEFECT, INNER_DEFECT, BALL_DEFECT = 0, 1, 2, 3
+"""Integer codes of the defect locations in packed parameters (the compiled kernel reads them)."""
+DEFECT_CODES: dict[str, int] = {"none": NO_DEFECT, "outer": OUTER_DEFECT, "inner": INNER_DEFECT,
+                                "ball": BALL_DEFECT}
 
 PAPER_ROTOR_MASS_KG = 3.0
 PAPER_DAMPING_N_S_PER_M = 200.0
@@ -250,7 +253,8 @@ class BearingCase:
 class PackedCases:
     """A batch of cases as flat arrays (one entry per record), ready for the integrators.
 
-    Angular speeds are in rad/s, lengths in m, forces in N; ``defect_code`` follows
+    Angular speeds are in rad/s, lengths in m, forces in N, ``stiffness`` in N/m^1.5 (the
+    load-deflection constant K), ``damping`` in N s/m; ``defect_code`` follows
     :data:`DEFECT_CODES`. Records may have different ball counts (``n_balls``). ``cage_rad_s``
     and ``spin_rad_s`` include the cage slip. ``unbalance_n`` is the amplitude ``r W`` of the
     rotating force (N). ``jitter_knots_rad`` has shape ``(N, Zmax, K)``
@@ -320,29 +324,35 @@ def pack_cases(cases: Sequence[BearingCase], horizon_s: float) -> PackedCases:
     """
     if len(cases) == 0:
         raise InputError("no cases to simulate")
-    rows = []
-    for case in cases:
-        g, defect = case.geometry, case.defect
-        orders = fault_orders(g)
-        omega = 2 * math.pi * case.shaft_hz
-        rolling = 1.0 - case.cage_slip
-        rows.append((
-            omega, orders.ftf * omega * rolling, orders.bsf * omega * rolling,
-            load_deflection_constant(g), g.radial_clearance_m, case.load_n, case.mass_kg,
-            case.damping_n_s_per_m, g.n_balls, case.initial_phase_rad, DEFECT_CODES[defect.location],
-            defect.angular_width_rad(g) if defect.location != "none" else 0.0,
-            defect.effective_depth_m(g.ball_diameter_m), defect.angle_rad,
-            case.speed_fluctuation, 2 * math.pi * case.speed_fluctuation_hz,
-            case.unbalance_ratio * case.load_n, case.unbalance_phase_rad,
-        ))
-    columns = list(zip(*rows, strict=True))
-    names = list(PackedCases.__dataclass_fields__)[:len(columns)]
+    rows = [_packed_row(case) for case in cases]
     arrays = {
-        name: np.asarray(col, dtype=np.int64 if name in ("n_balls", "defect_code") else float)
-        for name, col in zip(names, columns, strict=True)
+        name: np.asarray([row[name] for row in rows],
+                         dtype=np.int64 if name in ("n_balls", "defect_code") else float)
+        for name in rows[0]
     }
     arrays["jitter_dt_s"], arrays["jitter_knots_rad"] = _stack_jitter(cases, horizon_s)
     return PackedCases(**arrays)
+
+
+def _packed_row(case: BearingCase) -> dict[str, float | int]:
+    """One case's :class:`PackedCases` fields, jitter aside, by name."""
+    g, defect = case.geometry, case.defect
+    orders = fault_orders(g)
+    omega = 2 * math.pi * case.shaft_hz
+    rolling = 1.0 - case.cage_slip
+    return {
+        "shaft_rad_s": omega, "cage_rad_s": orders.ftf * omega * rolling,
+        "spin_rad_s": orders.bsf * omega * rolling, "stiffness": load_deflection_constant(g),
+        "clearance_m": g.radial_clearance_m, "load_n": case.load_n, "mass_kg": case.mass_kg,
+        "damping": case.damping_n_s_per_m, "n_balls": g.n_balls,
+        "initial_phase_rad": case.initial_phase_rad, "defect_code": DEFECT_CODES[defect.location],
+        "defect_width_rad": defect.angular_width_rad(g) if defect.location != "none" else 0.0,
+        "defect_depth_m": defect.effective_depth_m(g.ball_diameter_m),
+        "defect_angle_rad": defect.angle_rad, "speed_fluctuation": case.speed_fluctuation,
+        "speed_fluctuation_rad_s": 2 * math.pi * case.speed_fluctuation_hz,
+        "unbalance_n": case.unbalance_ratio * case.load_n,
+        "unbalance_phase_rad": case.unbalance_phase_rad,
+    }
 
 
 def _stack_jitter(cases: Sequence[BearingCase], horizon_s: float) -> tuple[np.ndarray, np.ndarray]:
@@ -407,15 +417,16 @@ def defect_relief(p: PackedCases, ball_angle: np.ndarray, tau: float | np.ndarra
     relief = np.zeros_like(ball_angle)
     code = p.defect_code
     safe_width = np.where(p.defect_width_rad > 0, p.defect_width_rad, 1.0)
-    if np.any((code == 1) | (code == 2)):
-        race_position = np.where(code == 2, p.defect_angle_rad + p.shaft_rad_s * tau,
+    races = (code == OUTER_DEFECT) | (code == INNER_DEFECT)
+    if np.any(races):
+        race_position = np.where(code == INNER_DEFECT, p.defect_angle_rad + p.shaft_rad_s * tau,
                                  p.defect_angle_rad)
         psi = np.mod(ball_angle - race_position[:, None], two_pi)
-        on_race = ((code == 1) | (code == 2))[:, None] & (psi < p.defect_width_rad[:, None])
+        on_race = races[:, None] & (psi < p.defect_width_rad[:, None])
         relief = np.where(on_race,
                           p.defect_depth_m[:, None] * np.sin(np.pi * psi / safe_width[:, None]),
                           relief)
-    if np.any(code == 3):
+    if np.any(code == BALL_DEFECT):
         # A spall on ball 0, facing the outer race at spin angle 0 and the inner at pi. Rolling
         # on the outer race, the ball spins Do / d = spin / cage radians per radian it travels,
         # its jitter included, so a skidding ball's impacts are as irregular as its travel.
@@ -423,7 +434,7 @@ def defect_relief(p: PackedCases, ball_angle: np.ndarray, tau: float | np.ndarra
         spin = p.defect_angle_rad + p.spin_rad_s / p.cage_rad_s * travel
         for offset in (0.0, math.pi):
             psi_b = np.mod(spin - offset, two_pi)
-            hit = (code == 3) & (psi_b < p.defect_width_rad)
+            hit = (code == BALL_DEFECT) & (psi_b < p.defect_width_rad)
             relief[:, 0] = np.where(hit, p.defect_depth_m * np.sin(np.pi * psi_b / safe_width),
                                     relief[:, 0])
     return relief
