@@ -34,6 +34,13 @@ FILTER_ORDER = 4
 
 GAIN_FLOOR = 1e-4
 """Band-pass gain below which spectral bins are left out of the envelope (-80 dB)."""
+TOP_EVALUATED = 0.9999
+"""Highest frequency the gain is evaluated at, as a share of Nyquist (the prewarped frequency
+``tan(pi f / fs)`` is infinite at Nyquist)."""
+TOP_EDGE, BOTTOM_EDGE = 0.999, 1e-9
+"""Highest and lowest band edge, as shares of Nyquist: the top one under the highest frequency
+evaluated, so the gain still falls above it; the bottom one above 0, the band's centre
+``sqrt(w_lo w_hi)``."""
 
 
 def bandpass_gain(
@@ -59,15 +66,15 @@ def bandpass_gain(
         ``Omega = (w^2 - w_lo w_hi) / (w (w_hi - w_lo))`` and ``w = tan(pi f / fs)``.
     """
     band = np.asarray(band_hz, dtype=float)
-    w = np.tan(np.pi * np.clip(np.asarray(freqs_hz, dtype=float), 0.0, 0.9999 * fs_hz / 2) / fs_hz)
+    w = np.tan(np.pi * np.clip(np.asarray(freqs_hz, dtype=float), 0.0, TOP_EVALUATED * fs_hz / 2) / fs_hz)
     return _warped_gain(w, band, fs_hz, order)
 
 
 def _warped_gain(w, band_hz, fs_hz, order):
     """:func:`bandpass_gain` at warped frequencies ``w = tan(pi f / fs)``."""
     nyq = fs_hz / 2
-    lo = np.tan(np.pi * np.clip(band_hz[..., 0], 1e-9 * nyq, 0.999 * nyq) / fs_hz)
-    hi = np.tan(np.pi * np.clip(band_hz[..., 1], 1e-9 * nyq, 0.999 * nyq) / fs_hz)
+    lo = np.tan(np.pi * np.clip(band_hz[..., 0], BOTTOM_EDGE * nyq, TOP_EDGE * nyq) / fs_hz)
+    hi = np.tan(np.pi * np.clip(band_hz[..., 1], BOTTOM_EDGE * nyq, TOP_EDGE * nyq) / fs_hz)
     with np.errstate(divide="ignore"):
         omega = np.abs(w * w - lo * hi) / (w * (hi - lo))
     return 1.0 / (1.0 + omega ** (2 * order))
@@ -79,8 +86,8 @@ def gain_support_hz(band_hz: NDArray[np.float64], fs_hz: float,
 
     Returns two arrays shaped like ``band_hz[..., 0]``: the lowest and highest such frequency.
     """
-    lo = np.tan(np.pi * np.minimum(band_hz[..., 0], 0.999 * fs_hz / 2) / fs_hz)
-    hi = np.tan(np.pi * np.minimum(band_hz[..., 1], 0.999 * fs_hz / 2) / fs_hz)
+    lo = np.tan(np.pi * np.minimum(band_hz[..., 0], TOP_EDGE * fs_hz / 2) / fs_hz)
+    hi = np.tan(np.pi * np.minimum(band_hz[..., 1], TOP_EDGE * fs_hz / 2) / fs_hz)
     # |H|^2 = floor  <=>  Omega = c;   w^2 -+ c (hi - lo) w - lo hi = 0
     c = (1.0 / GAIN_FLOOR - 1.0) ** (1.0 / (2 * order))
     b = c * (hi - lo)
@@ -210,7 +217,7 @@ def band_envelope_spectra(
     idx = start[:, np.newaxis] + np.arange(width)
     inside = idx < n_bins
     idx = np.minimum(idx, n_bins - 1)
-    warped = np.tan(np.pi * np.minimum(np.arange(n_bins) * df, 0.9999 * fs_hz / 2) / fs_hz)
+    warped = np.tan(np.pi * np.minimum(np.arange(n_bins) * df, TOP_EVALUATED * fs_hz / 2) / fs_hz)
     gain = _warped_gain(warped[idx], band_hz[:, np.newaxis, :], fs_hz, order) * inside
     n_env = int(np.ceil(max_freq_hz / df)) + 1
     # |z|^2 holds bins -width..width: sampled with n_fast points they must not alias below n_env
