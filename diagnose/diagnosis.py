@@ -89,7 +89,7 @@ from .verdict_checks import (
     weigh_impulsiveness,
     weigh_tones,
 )
-from .window_changes import call_change
+from .window_changes import CallChange, call_change
 
 MIN_WINDOW_AGREEMENT = 2 / 3
 """Below this share of windows agreeing with the verdict (a two-thirds majority), the call is
@@ -219,33 +219,8 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     on_shaft_comb = shaft_comb_warning(verdict, ev)
     warnings += [on_shaft_comb] if on_shaft_comb else []
     reasons = [*call.reasons, *reasons]
-    if shift and verdict == "healthy" and {shift.before, shift.after} - {"healthy"}:
-        verdict = UNCERTAIN                      # a fault in one run of windows is no sound machine
-        reasons.append(shift.describe())
-    elif shift:
-        warnings.append(shift.describe())
-    if verdict in ("healthy", "outer") and any(w.startswith(CLIPPED) for w in warnings):
-        verdict = UNCERTAIN
-        reasons.append("the recording is clipped: clipping cuts a fault's impacts, which are its peaks, "
-                       "and turns the ball-pass vibration of a sound bearing into bursts at the outer-race "
-                       "rate, so it can call neither a sound machine nor an outer-race fault; record again "
-                       "with a larger input range")
-    if spoiled.bursts and verdict == "healthy":      # the loud part may be the fault itself
-        verdict = UNCERTAIN
-        reasons.append("parts far louder than the rest were left out, and they may be the fault "
-                       "itself (loud at part of the load): the rest alone cannot call the machine sound")
-    flatness = spectral_flatness(head, fs_hz)
-    if flatness > WHITE_FLATNESS and shaft_lines_show(head, fs_read, shaft_read):
-        warnings.append(f"the spectrum is flat like white noise (flatness {flatness:.2f}) but for its "
-                        "shaft lines: no structural resonance shows for impacts to ring in; check "
-                        "that the sensor is mounted firmly")
-    elif flatness > WHITE_FLATNESS:
-        warnings.append(f"the spectrum is flat like white noise (flatness {flatness:.2f}): no "
-                        "resonance or shaft line shows; check that the sensor is mounted, powered "
-                        "and not drowned in electrical noise")
-        if verdict != UNCERTAIN:
-            verdict = UNCERTAIN
-            reasons.append("a white-noise spectrum shows neither a fault nor a sound machine")
+    verdict = _doubted_by_the_recording(verdict, reasons, warnings, shift, spoiled, head, fs_hz,
+                                        lambda: shaft_lines_show(head, fs_read, shaft_read))
     baseline_info = None
     if baseline is not None:
         base_fs = baseline_fs_hz or fs_hz
@@ -303,6 +278,43 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         speed_range_rpm=None if speed.range_hz is None else (speed.range_hz[0] * 60.0,
                                                              speed.range_hz[1] * 60.0),
     )
+
+
+def _doubted_by_the_recording(verdict: str, reasons: list[str], warnings: list[str],
+                              shift: CallChange | None, spoiled: Spoiled, head: np.ndarray,
+                              fs_hz: float, shaft_lines: Callable[[], bool]) -> str:
+    """The verdict after what the recording itself puts in doubt, with the reasons and warnings
+    appended in place: the calls changing part-way (``shift``), clipping, loud parts left out
+    (``spoiled``), and a spectrum flat like white noise in ``head`` (at ``fs_hz`` Hz; a machine
+    turning under a noisy sensor when ``shaft_lines()`` says its shaft lines stand out)."""
+    if shift and verdict == "healthy" and {shift.before, shift.after} - {"healthy"}:
+        verdict = UNCERTAIN                      # a fault in one run of windows is no sound machine
+        reasons.append(shift.describe())
+    elif shift:
+        warnings.append(shift.describe())
+    if verdict in ("healthy", "outer") and any(w.startswith(CLIPPED) for w in warnings):
+        verdict = UNCERTAIN
+        reasons.append("the recording is clipped: clipping cuts a fault's impacts, which are its peaks, "
+                       "and turns the ball-pass vibration of a sound bearing into bursts at the outer-race "
+                       "rate, so it can call neither a sound machine nor an outer-race fault; record again "
+                       "with a larger input range")
+    if spoiled.bursts and verdict == "healthy":      # the loud part may be the fault itself
+        verdict = UNCERTAIN
+        reasons.append("parts far louder than the rest were left out, and they may be the fault "
+                       "itself (loud at part of the load): the rest alone cannot call the machine sound")
+    flatness = spectral_flatness(head, fs_hz)
+    if flatness > WHITE_FLATNESS and shaft_lines():
+        warnings.append(f"the spectrum is flat like white noise (flatness {flatness:.2f}) but for its "
+                        "shaft lines: no structural resonance shows for impacts to ring in; check "
+                        "that the sensor is mounted firmly")
+    elif flatness > WHITE_FLATNESS:
+        warnings.append(f"the spectrum is flat like white noise (flatness {flatness:.2f}): no "
+                        "resonance or shaft line shows; check that the sensor is mounted, powered "
+                        "and not drowned in electrical noise")
+        if verdict != UNCERTAIN:
+            verdict = UNCERTAIN
+            reasons.append("a white-noise spectrum shows neither a fault nor a sound machine")
+    return verdict
 
 
 def _spoiled_left_out(signal: np.ndarray, fs_hz: float, rpm: float | str | None,
