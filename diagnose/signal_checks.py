@@ -38,8 +38,7 @@ FLATNESS_SEGMENT = 256
 """Welch segment length (samples) of the flatness estimate."""
 
 
-def check_signal(signal: ArrayLike, fs_hz: float | None, *, min_duration_s: float | None = None,
-                 min_samples: int | None = None, min_fs_hz: float | None = None) -> list[str]:
+def check_signal(signal: ArrayLike, fs_hz: float | None, *, min_duration_s: float | None = None) -> list[str]:
     """Refuse a signal no analysis can use; list what makes it doubtful.
 
     Parameters
@@ -51,10 +50,6 @@ def check_signal(signal: ArrayLike, fs_hz: float | None, *, min_duration_s: floa
     min_duration_s : float, optional
         Shortest record the analysis can resolve, s (e.g. the inverse of the frequency resolution
         the fault bands need, times the number of averages).
-    min_samples : int, optional
-        Fewest samples the analysis needs.
-    min_fs_hz : float, optional
-        Lowest sampling rate the analysis band needs, Hz.
 
     Returns
     -------
@@ -64,7 +59,7 @@ def check_signal(signal: ArrayLike, fs_hz: float | None, *, min_duration_s: floa
     Raises
     ------
     InputError
-        No sampling rate, a non-positive or non-finite one, one below ``min_fs_hz``; a signal that
+        No sampling rate, a non-positive or non-finite one; a signal that
         is not 1-D, not finite, constant, monotonic (a time column), too short, or of a magnitude
         outside :data:`VALUE_RANGE`.
     """
@@ -74,15 +69,12 @@ def check_signal(signal: ArrayLike, fs_hz: float | None, *, min_duration_s: floa
                          "--fs HZ")
     if not (isinstance(fs_hz, int | float | np.number) and math.isfinite(fs_hz) and fs_hz > 0):
         raise InputError(f"sampling rate {fs_hz!r} Hz is not a positive number; give the rate with --fs HZ")
-    if min_fs_hz is not None and fs_hz < min_fs_hz:
-        raise InputError(f"the sampling rate {fs_hz:g} Hz is below the {min_fs_hz:g} Hz the analysis needs; "
-                         "check --fs and the time column's unit, or record faster")
     if x.ndim != 1:
         raise InputError(f"the signal has shape {x.shape}; give one channel (a 1-D signal)")
     if x.size and not np.all(np.isfinite(x)):
         raise InputError(f"the signal has {np.count_nonzero(~np.isfinite(x))} non-finite values; remove or "
                          "fill them")
-    _check_length(x.size, float(fs_hz), min_duration_s, min_samples)
+    _check_length(x.size, float(fs_hz), min_duration_s)
     low, high = float(x.min()), float(x.max())
     peak = max(-low, high)
     if peak > VALUE_RANGE[1] or 0 < peak < VALUE_RANGE[0]:
@@ -115,10 +107,9 @@ def check_signal(signal: ArrayLike, fs_hz: float | None, *, min_duration_s: floa
     return warnings
 
 
-def _check_length(n_samples: int, fs_hz: float, min_duration_s: float | None,
-                  min_samples: int | None) -> None:
+def _check_length(n_samples: int, fs_hz: float, min_duration_s: float | None) -> None:
     """Refuse a record shorter than the analysis needs."""
-    needed = max(2, min_samples or 0, math.ceil((min_duration_s or 0.0) * fs_hz))
+    needed = max(2, math.ceil((min_duration_s or 0.0) * fs_hz))
     if n_samples < needed:
         count = needed if needed < 1e9 else f"{needed:.3g}"      # not 300 digits for a rate of 1e300 Hz
         raise InputError(f"the record is too short: {n_samples} sample{'' if n_samples == 1 else 's'} "

@@ -35,11 +35,6 @@ def test_missing_or_absurd_fs_is_refused(fs):
         check_signal(np.random.default_rng(0).standard_normal(100), fs)
 
 
-def test_too_low_a_rate_for_the_band():
-    with pytest.raises(InputError, match="below the 20000 Hz"):
-        check_signal(np.random.default_rng(0).standard_normal(100), FS, min_fs_hz=20000)
-
-
 def test_constant_signal_is_refused():
     with pytest.raises(InputError, match=r"constant .*2\.5"):
         check_signal(np.full(5000, 2.5), FS)
@@ -62,9 +57,7 @@ def test_too_short_says_how_long_is_needed():
     x = np.random.default_rng(0).standard_normal(6000)       # 0.5 s
     with pytest.raises(InputError, match=r"needs at least 12000 \(1 s\)"):
         check_signal(x, FS, min_duration_s=1.0)
-    with pytest.raises(InputError, match="needs at least 8192"):
-        check_signal(x, FS, min_samples=8192)
-    assert check_signal(x, FS, min_duration_s=0.5, min_samples=6000) == []
+    assert check_signal(x, FS, min_duration_s=0.5) == []
     with pytest.raises(InputError, match="too short"):
         check_signal(x[:1], FS)
 
