@@ -502,7 +502,7 @@ def _diagnose_task(model_path: Path | None, task: DiagnosisTask, options: dict):
     """The diagnosis of ``task`` with the model at ``model_path`` (None: the shipped one), or the
     InputError refusing it (returned, so that one bad recording among several does not stop a
     pool of workers)."""
-    from .diagnose.diagnosis import diagnose_file
+    from .diagnose.file_diagnosis import diagnose_file
     from .diagnose.model_store import model_at
 
     try:

@@ -25,8 +25,9 @@ import pandas as pd
 from scipy.interpolate import CubicSpline
 from tqdm import tqdm
 
-from ballpass.diagnose.diagnosis import diagnose_signal, resample_to
+from ballpass.diagnose.diagnosis import diagnose_signal
 from ballpass.diagnose.evaluate import geometry_of, read_manifest
+from ballpass.diagnose.file_diagnosis import resample_to
 from ballpass.diagnose.model_store import load_default_model
 from ballpass.diagnose.readers import read_recording
 from ballpass.diagnose.speed_source import SpeedUnreadable

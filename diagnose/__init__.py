@@ -13,7 +13,7 @@ from __future__ import annotations
 from ..lazy_names import lazy_attributes
 
 _HOME = {
-    "diagnose_file": "diagnosis",
+    "diagnose_file": "file_diagnosis",
     "diagnose_signal": "diagnosis",
     "Diagnosis": "verdict",
     "read_recording": "readers",

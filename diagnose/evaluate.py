@@ -227,9 +227,9 @@ def evaluate_manifest(manifest: str | Path, diagnose: DiagnoseFn | None = None,
     baseline_path=..., baseline_fs_hz=..., rate_option=..., column_option=...) -> Diagnosis``
     (``fs_hz`` None where the manifest leaves it empty, ``rpm`` ``"auto"``, ``column`` None;
     the baseline arguments None where the row has none; ``rate_option`` and ``column_option``
-    name the manifest's cells in :func:`~ballpass.diagnose.diagnosis.diagnose_file`'s
+    name the manifest's cells in :func:`~ballpass.diagnose.file_diagnosis.diagnose_file`'s
     messages), run in ``n_jobs``
-    joblib workers (-1: all cores); None: :func:`~ballpass.diagnose.diagnosis.diagnose_file`
+    joblib workers (-1: all cores); None: :func:`~ballpass.diagnose.file_diagnosis.diagnose_file`
     with the shipped model (another model: ``functools.partial(diagnose_file, model=...)``).
     ``progress``: a tqdm bar on stderr when it is a terminal. InputError if no recording could
     be diagnosed.
@@ -253,12 +253,12 @@ def evaluate_manifest(manifest: str | Path, diagnose: DiagnoseFn | None = None,
 
 def diagnose_with_model(path: Path, *, rpm: float | str | None, model_path: Path | None = None,
                         rpm_auto: bool = False, **options) -> Diagnosis:
-    """:func:`~ballpass.diagnose.diagnosis.diagnose_file` with the model at ``model_path`` (None:
+    """:func:`~ballpass.diagnose.file_diagnosis.diagnose_file` with the model at ``model_path`` (None:
     the shipped one), loaded once per worker process (a module-level function: joblib workers
     import it rather than unpickle a model with every task); ``rpm_auto`` reads every speed
     from the signal instead of ``rpm``. The CLI passes it to :func:`evaluate_manifest` as a
     ``functools.partial``."""
-    from .diagnosis import diagnose_file
+    from .file_diagnosis import diagnose_file
     from .model_store import model_at
 
     return diagnose_file(path, model_at(model_path), rpm="auto" if rpm_auto else rpm, **options)

@@ -176,7 +176,7 @@ def test_simulate_refuses_what_it_cannot_or_should_not_write(tmp_path, extra, fr
 def test_simulate_writes_the_format_its_extension_names(tmp_path):
     """.csv, .npy and .wav hold the same samples; diagnose's reader takes each, the rate from the
     file or (.npy) the JSON beside it; other extensions are refused before any work."""
-    from ballpass.diagnose.diagnosis import _read_rated
+    from ballpass.diagnose.file_diagnosis import _read_rated
 
     signals = {}
     for suffix in (".csv", ".npy", ".wav"):

@@ -417,7 +417,7 @@ def test_a_rate_too_low_says_where_it_came_from(small_model_file, tmp_path, caps
     assert main(["diagnose", str(matrix), *base[2:]]) == 2
     assert "(fs 12 Hz from channel 0, read as time in seconds: if that is not the recording's rate" in (
         capsys.readouterr().err)
-    from ballpass.diagnose.diagnosis import diagnose_file
+    from ballpass.diagnose.file_diagnosis import diagnose_file
     from ballpass.diagnose.model_store import load_model
     from ballpass.errors import InputError
     from ballpass.simulate.catalogue import bearing_by_name

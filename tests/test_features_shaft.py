@@ -224,7 +224,7 @@ def test_a_healthy_call_at_a_speed_read_off_an_outer_faults_comb_is_uncertain(tm
     """An outer-race fault's raw-spectrum comb (3.58 orders of 1500 rpm) read as a 5300 rpm shaft:
     the envelope repeats at that rate, so "healthy" there is not trusted; at 1500 rpm it is outer."""
     from ballpass.cli import main
-    from ballpass.diagnose.diagnosis import diagnose_file
+    from ballpass.diagnose.file_diagnosis import diagnose_file
     from ballpass.diagnose.model_store import load_default_model
 
     out = tmp_path / "outer.csv"

@@ -7,9 +7,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ballpass.diagnose.diagnosis import diagnose_file, diagnose_signal
+from ballpass.diagnose.diagnosis import diagnose_signal
 from ballpass.diagnose.envelope import bandpass, squared_envelope_spectrum
 from ballpass.diagnose.evaluate import evaluate_manifest
+from ballpass.diagnose.file_diagnosis import diagnose_file
 from ballpass.diagnose.kurtogram import kurtogram, spectral_kurtosis
 from ballpass.diagnose.model_store import load_model, model_at, save_model
 from ballpass.errors import InputError

@@ -13,8 +13,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from ballpass.diagnose.diagnosis import diagnose_file
 from ballpass.diagnose.evaluate import evaluate_manifest
+from ballpass.diagnose.file_diagnosis import diagnose_file
 from ballpass.diagnose.model_store import default_model_path, load_default_model
 from ballpass.diagnose.training import model_feature_columns
 
