@@ -123,11 +123,13 @@ def window_starts(n_samples: int, length: int) -> np.ndarray:
     return starts
 
 
-def _evidence(signal: np.ndarray, fs_hz: float, shaft_hz: float,
-              geometry: BearingGeometry, scale: float = 1.0):
+def _evidence(signal: np.ndarray, fs_hz: float, shaft_hz: float, geometry: BearingGeometry,
+              scale: float = 1.0, content_top_hz: float | None = None):
     """The envelope evidence of ``signal`` read at ``fs_hz`` and ``shaft_hz`` (Hz, time-scaled
-    by ``scale``), its frequencies in real Hz, and the lines per fault family."""
-    ev = in_real_time(envelope_evidence(evidence_part(signal, fs_hz), fs_hz, shaft_hz, geometry), scale)
+    by ``scale``; holding nothing above ``content_top_hz``, as read), its frequencies in real Hz,
+    and the lines per fault family."""
+    ev = in_real_time(envelope_evidence(evidence_part(signal, fs_hz), fs_hz, shaft_hz, geometry,
+                                        content_top_hz=content_top_hz), scale)
     lines = [
         LineEvidence(fault, ev.fault_hz[family], tuple(float(h) for h in ev.harmonics_db[family]),
                      ev.clean_prominence_db[family], tuple(bool(c) for c in ev.clean_mask[family]),
@@ -179,7 +181,8 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
             spoiled = _found_again(spoiled, signal, fs_hz, speed.shaft_hz)
         windows, starts = _clear_windows(windows, len(signal), spoiled)
         fs_read, shaft_read = fs_hz * scale, speed.shaft_hz * scale      # as analysed
-        features = extract_features(windows, fs_read, shaft_read, geometry)
+        top = None if band_shift is None else band_shift.placed_hz[1] * scale     # nothing above
+        features = extract_features(windows, fs_read, shaft_read, geometry, content_top_hz=top)
     except InputError:
         if speed.doubt:     # a misread speed, not the recording, is what cannot be analysed
             raise SpeedUnreadable(speed.doubt) from None
@@ -190,7 +193,7 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     from_s = shift.at_s if shift and shift.after == call.fault_type else 0.0     # where it is called
     part = signal[round(from_s * fs_hz):]
     ev, lines = (as_read if as_read is not None and from_s == 0.0        # read once already
-                 else _evidence(part, fs_read, shaft_read, geometry, scale))
+                 else _evidence(part, fs_read, shaft_read, geometry, scale, top))
     knocking = looseness_warning(ev)
     warnings += [knocking] if knocking else []
     head = evidence_part(part, fs_read)
@@ -198,7 +201,7 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
                                     len(signal) / fs_hz, call.fault_type if from_s else None)
     verdict, reasons = _checked_verdict(call.verdict, ev, lines, head, fs_hz, features,
                                         model.healthy_peak_sk_,
-                                        lambda x: _evidence(x, fs_read, shaft_read, geometry, scale),
+                                        lambda x: _evidence(x, fs_read, shaft_read, geometry, scale, top),
                                         knocking, speed_read=rpm == "auto")
     on_shaft_comb = shaft_comb_warning(verdict, ev)
     warnings += [on_shaft_comb] if on_shaft_comb else []
@@ -226,14 +229,16 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
                 baseline = band_shift.apply(baseline, base_fs)
             common_s = min(len(part) / fs_hz, len(baseline) / base_fs)     # lines grow with length:
             _, base_lines = _evidence(baseline[:round(common_s * base_fs)], base_fs * scale,   # compare
-                                      shaft_read, geometry, scale)                      # like with like
+                                      shaft_read, geometry, scale, top)                 # like with like
             base_windows = _clear_windows(windows_of(baseline, base_fs * scale, window_s), len(baseline),
                                           base_spoiled)[0]
-            base_features = extract_features(base_windows, base_fs * scale, shaft_read, geometry)
+            base_features = extract_features(base_windows, base_fs * scale, shaft_read, geometry,
+                                             content_top_hz=top)
         except InputError as exc:
             raise InputError(f"its baseline: {exc}") from None
         now_lines = (lines if round(common_s * fs_hz) >= len(part) else
-                     _evidence(part[:round(common_s * fs_hz)], fs_read, shaft_read, geometry, scale)[1])
+                     _evidence(part[:round(common_s * fs_hz)], fs_read, shaft_read, geometry, scale,
+                               top)[1])
         change = novelty(features, base_features, model.feature_columns)
         verdict, baseline_info = weigh_baseline(verdict, now_lines, base_lines, change)
         if "note" in baseline_info:
@@ -512,7 +517,8 @@ def _moved_if_clearer(signal: np.ndarray, fs_hz: float, shaft_hz: float, geometr
     :func:`_clearer` than ``before`` (the lines where it is read, time-scaled by ``scale``;
     ``stands_out``: whether the band stood out as impulsive). ``(None, "")`` otherwise."""
     moved = band_shift.apply(signal, fs_hz)
-    clearer = _clearer(before, *_evidence(moved, fs_hz * scale, shaft_hz * scale, geometry, scale),
+    clearer = _clearer(before, *_evidence(moved, fs_hz * scale, shaft_hz * scale, geometry, scale,
+                                          band_shift.placed_hz[1] * scale),
                        stands_out, partial(_line_tones_in, signal, fs_hz, band_shift.band_hz))
     if not clearer:
         return None, ""

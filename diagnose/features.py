@@ -180,7 +180,8 @@ class _Batch:
     orders: NDArray[np.float64]
 
 
-def _validated(signals, fs_hz, shaft_hz, geometry, opts: FeatureOptions) -> _Batch:
+def _validated(signals, fs_hz, shaft_hz, geometry, opts: FeatureOptions,
+               content_top_hz: float | None = None) -> _Batch:
     x, fs_a = prepare(signals, fs_hz, opts.analysis_fs_hz)
     n_rec = x.shape[0]
     shaft = np.asarray(shaft_hz, dtype=float)
@@ -195,7 +196,8 @@ def _validated(signals, fs_hz, shaft_hz, geometry, opts: FeatureOptions) -> _Bat
     check_rate(opts.analysis_fs_hz, highest_hz, "analysis rate",
                "raise analysis_fs_hz, or read fewer harmonics")
     check_duration(x.shape[1], fs_a, orders[:, LINE_FAMILIES.index("ftf")] * shaft)
-    return _Batch(x=x, fs_hz=fs_a, nyquist_hz=min(fs_hz, fs_a) / 2, shaft_hz=shaft, orders=orders)
+    top_hz = min(fs_hz, fs_a) / 2 if content_top_hz is None else min(fs_hz / 2, fs_a / 2, content_top_hz)
+    return _Batch(x=x, fs_hz=fs_a, nyquist_hz=top_hz, shaft_hz=shaft, orders=orders)
 
 
 def _analyse(batch: _Batch, opts: FeatureOptions) -> tuple[dict[str, NDArray], Demodulation]:
@@ -273,6 +275,7 @@ def extract_features(
     geometry: BearingGeometry | Sequence[BearingGeometry],
     *,
     n_jobs: int = 1,
+    content_top_hz: float | None = None,
     **options,
 ) -> pd.DataFrame:
     """Diagnostic features of a batch of records, one row per record.
@@ -289,6 +292,9 @@ def extract_features(
         The bearing, one or one per record.
     n_jobs : int
         Processes for :class:`joblib.Parallel` over chunks of :data:`CHUNK_SAMPLES` samples.
+    content_top_hz : float, optional
+        The records hold nothing above this frequency (Hz; a band moved down in them leaves
+        nothing above it): no demodulation band is taken there. None: their Nyquist frequency.
     **options
         :class:`FeatureOptions` fields.
 
@@ -304,7 +310,7 @@ def extract_features(
         gives the rate needed), records too short, bad speed or geometry.
     """
     opts = FeatureOptions(**options)
-    batch = _validated(signals, fs_hz, shaft_hz, geometry, opts)
+    batch = _validated(signals, fs_hz, shaft_hz, geometry, opts, content_top_hz)
     n_rec, n_samples = batch.x.shape
     # records with similar line frequencies share kurtogram window lengths: chunk them together
     order = np.argsort(highest_line_order(batch.orders, opts.harmonics, opts.slip_tolerance) * batch.shaft_hz)
@@ -399,7 +405,8 @@ class EnvelopeEvidence:
 
 
 def envelope_evidence(
-    signal: ArrayLike, fs_hz: float, shaft_hz: float, geometry: BearingGeometry, **options
+    signal: ArrayLike, fs_hz: float, shaft_hz: float, geometry: BearingGeometry, *,
+    content_top_hz: float | None = None, **options
 ) -> EnvelopeEvidence:
     """Fault frequencies and the strength of each family's lines in one record's envelope.
 
@@ -413,6 +420,8 @@ def envelope_evidence(
         Shaft frequency (Hz).
     geometry : BearingGeometry
         The bearing.
+    content_top_hz : float, optional
+        As for :func:`extract_features`.
     **options
         :class:`FeatureOptions` fields.
 
@@ -423,7 +432,7 @@ def envelope_evidence(
     if np.ndim(signal) != 1:
         raise InputError(f"envelope_evidence takes one record (T,), got shape {np.shape(signal)}")
     opts = FeatureOptions(**options)
-    batch = _validated(signal, fs_hz, shaft_hz, geometry, opts)
+    batch = _validated(signal, fs_hz, shaft_hz, geometry, opts, content_top_hz)
     columns, dem = _analyse(batch, opts)
     clean = clean_harmonics(dem, batch.orders, opts)[0]
     shaft = float(batch.shaft_hz[0])

@@ -275,6 +275,21 @@ def test_a_slow_sound_machine_has_no_band_moved(seed):
     assert result.verdict == "healthy"
 
 
+@pytest.mark.parametrize("seed", [0, 1])
+def test_nothing_above_a_moved_band_is_read(seed):
+    """A sound UER204 at 425 rpm recorded at 12 kHz: white noise and strong shaft harmonics
+    (10/k of the noise rms). A band moved down leaves nothing of the recording above it, so no
+    demodulation band is read there: it had been, on the residue of the shaft tones, whose
+    envelope is a shaft comb (BALL p 0.84 and INNER p 0.67 after a move, found with an
+    independent simulator)."""
+    fs, rpm, geometry = 12_000.0, 425.3, bearing_by_name("UER204")
+    rng = np.random.default_rng(seed)
+    t = np.arange(round(5 * fs)) / fs
+    shaft = sum(10.0 / k * np.sin(2 * np.pi * k * rpm / 60 * t + rng.uniform(0, 6.3)) for k in range(1, 6))
+    result = diagnose_signal(rng.standard_normal(t.size) + shaft, fs, geometry, load_default_model(), rpm=rpm)
+    assert result.verdict == "healthy"
+
+
 def test_a_moved_band_keeps_its_envelope_and_what_lies_below_it():
     fs_hz, n = 10_000.0, 20_000
     t = np.arange(n) / fs_hz
