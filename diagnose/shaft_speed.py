@@ -41,6 +41,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InputError
 from .band_metrics import background, sample_bins
+from .electrical_lines import line_frequency_of
 from .preprocess import as_records
 
 SHAFT_HARMONICS = 5
@@ -266,10 +267,11 @@ def read_shaft_speed(signal: NDArray[np.float64], fs_hz: float, nominal_hz: floa
 def shaft_lines_show(signal: NDArray[np.float64], fs_hz: float, shaft_hz: float) -> bool:
     """True when a shaft comb within :data:`SPEED_TOLERANCE` of ``shaft_hz`` (Hz) stands out in
     ``signal`` (shape (T,)): its 1x and :data:`RIVAL_SHAFT_LINES` harmonics in all at
-    :data:`SHAFT_LINE_DB`. The sensor then sees the machine turn, however flat the rest."""
-    _, lines_db = ShaftSpectrum(signal, fs_hz).comb_near(shaft_hz)
+    :data:`SHAFT_LINE_DB`, off the line frequency (hum alone fills every harmonic of 50 or 60 Hz,
+    which a 2-pole motor turns at). The sensor then sees the machine turn, however flat the rest."""
+    comb_hz, lines_db = ShaftSpectrum(signal, fs_hz).comb_near(shaft_hz)
     seen = lines_db >= SHAFT_LINE_DB
-    return bool(seen[0] and seen.sum() >= RIVAL_SHAFT_LINES)
+    return bool(seen[0] and seen.sum() >= RIVAL_SHAFT_LINES and line_frequency_of(comb_hz) is None)
 
 
 class ShaftSpectrum:

@@ -627,7 +627,8 @@ def test_a_step_or_dropout_is_left_out_and_the_rest_diagnosed(small_model):
 def test_white_noise_with_shaft_lines_is_a_turning_machine_not_a_dead_sensor(small_model):
     """A spectrum flat but for the shaft's 1x-3x (a sound machine under a noisy sensor) shows a
     machine turning: it is diagnosed, with a warning that no resonance shows; without the
-    lines (a sensor hearing only its own noise) the call is uncertain."""
+    lines (a sensor hearing only its own noise), or with mains hum for them at a 2-pole motor's
+    3000 rpm, the call is uncertain."""
     model, _ = small_model
     fs, shaft_hz = 25600.0, 1797.0 / 60.0
     rng = np.random.default_rng(1)
@@ -639,6 +640,10 @@ def test_white_noise_with_shaft_lines_is_a_turning_machine_not_a_dead_sensor(sma
     assert any("flat like white noise" in w and "but for its shaft lines" in w for w in turning.warnings)
     assert not any("white-noise spectrum" in r for r in turning.reasons)
     assert dead.verdict == UNCERTAIN and any("white-noise spectrum" in r for r in dead.reasons)
+    hum = sum(level * np.sin(2 * np.pi * 50.0 * k * t)
+              for k, level in ((1, 0.3), (2, 0.05), (3, 0.15), (5, 0.08)))
+    humming = diagnose_signal(noise + hum, fs, bearing_by_name("6205"), model, rpm=3000.0)
+    assert humming.verdict == UNCERTAIN and any("white-noise spectrum" in r for r in humming.reasons)
 
 
 def test_a_spike_in_a_short_recording_is_left_out_when_the_speed_is_estimated_too(small_model):
