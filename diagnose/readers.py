@@ -42,6 +42,10 @@ _MAT_SIGNAL_WORDS = ("vib", "acc")
 """Words in a MATLAB variable's name that mark it as the accelerometer signal among several."""
 _TIME_CHANNEL = "channel 0, read as time in seconds"
 """Where the rate of an array whose first channel rises evenly comes from."""
+SHAFT_RATE_MAX_SHARE = 0.01
+"""Largest share of a file's sampling rate its stored shaft rate (Hz) may be: the fault lines
+read reach 25-40 shaft orders and need 4 times that rate, so a faster shaft could not be
+analysed (MFPT: 25 Hz at 97656 or 48828 Hz)."""
 _MAT_FS_NAMES = frozenset({"fs", "fs_hz", "sr", "fsamp", "fsample", "sample_rate", "samplerate",
                            "sampling_rate", "samplingrate", "sampling_frequency"})
 
@@ -614,10 +618,12 @@ def _mat_shaft_rate(path: Path, entries, load,
                     stored_fs: tuple[str, float] | None) -> tuple[str, float] | None:
     """MFPT's convention: a struct holding the sampling rate (``bearing.sr``) and a scalar
     ``rate`` beside it, the shaft speed in Hz; as (name, rpm). None unless both are there and
-    the rate is below Nyquist (a second sampling rate is not a shaft speed)."""
+    the rate is one the sampling rate could analyse (at most :data:`SHAFT_RATE_MAX_SHARE` of it:
+    a second sampling rate, or a speed in rpm, is no shaft rate in Hz)."""
     struct = stored_fs[0].rpartition(".")[0] if stored_fs else ""
     found = _mat_scalar(path, entries, load, lambda name: name.lower() == "rate") if struct else None
-    if found is None or found[0].rpartition(".")[0] != struct or not 0 < found[1] < stored_fs[1] / 2:
+    if (found is None or found[0].rpartition(".")[0] != struct
+            or not 0 < found[1] <= SHAFT_RATE_MAX_SHARE * stored_fs[1]):
         return None
     return f"{found[0]} ({found[1]:g} Hz)", 60.0 * found[1]
 

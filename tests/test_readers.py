@@ -578,7 +578,8 @@ def test_mat_struct_fields_are_variables_and_carry_the_rate(tmp_path):
     assert rec.column == "bearing.gs" and rec.fs_hz == 97656
     assert rec.stored_rpm == ("bearing.rate (25 Hz)", 1500.0)     # MFPT's shaft rate, Hz, beside sr
     for layout in ({"gs": gs[:, None], "rate": 25.0},            # no sampling rate beside it
-                   {"gs": gs[:, None], "sr": 97656.0, "rate": 48828.0}):   # a second sampling rate
+                   {"gs": gs[:, None], "sr": 48000.0, "rate": 12000.0},    # a second sampling rate
+                   {"gs": gs[:, None], "sr": 48828.0, "rate": 1797.0}):    # a speed in rpm
         scipy.io.savemat(tmp_path / "rate.mat", {"bearing": layout})
         assert read_recording(tmp_path / "rate.mat", fs_hz=97656).stored_rpm is None
     channels = np.zeros((1, 2), dtype=[("Name", "O"), ("Data", "O"), ("Unit", "O")])
