@@ -669,21 +669,21 @@ def _cmd_generate(args: argparse.Namespace) -> int:
     classes = ", ".join(f"{k} {v}" for k, v in summary.class_counts.items())
     print(f"{summary.path}: {summary.n_records} records ({classes}); generated "
           f"{summary.n_generated} in {summary.seconds:.1f} s ({summary.records_per_s:.1f} records/s)")
-    _note_records_too_short(config)
+    _note_records_too_short(summary.path, config.duration_s)
     return EXIT_OK
 
 
-def _note_records_too_short(config) -> None:
-    """Say when the records are too short for ``train`` and ``benchmark``."""
+def _note_records_too_short(path: Path, duration_s: float) -> None:
+    """Say when the records of the set in ``path`` are too short for ``train`` and ``benchmark``."""
+    from .datasets.load import slowest_cage_hz
     from .diagnose.preprocess import shortest_record_s
 
-    cage_hz = config.slowest_cage_hz()
+    cage_hz = slowest_cage_hz(path)
     need_s = shortest_record_s(cage_hz)
-    if config.duration_s < need_s:
-        print(f"note: records of {config.duration_s:g} s are too short for train and benchmark: the "
-              f"slowest cage rate this set can draw, {cage_hz:.3g} Hz, needs {need_s:.3g} s to part the "
-              "fault lines from their sidebands; lengthen --duration if the set is for them",
-              file=sys.stderr)
+    if duration_s < need_s:
+        print(f"note: records of {duration_s:g} s are too short for train and benchmark: the slowest "
+              f"cage rate in the set, {cage_hz:.3g} Hz, needs {need_s:.3g} s to part the fault lines "
+              "from their sidebands; lengthen --duration if the set is for them", file=sys.stderr)
 
 
 def _add_generate(sub) -> None:

@@ -42,7 +42,7 @@ from ..errors import InputError
 from ..fault_types import FAULT_TYPES as FAULTS
 from ..simulate.catalogue import CATALOGUE
 from ..simulate.dynamics import MAX_LOAD_N, MAX_SLIP_JITTER
-from ..simulate.kinematics import MAX_RPM, fault_orders
+from ..simulate.kinematics import MAX_RPM
 from ..simulate.records import MAX_GAIN, MAX_LEVEL, MAX_SNR_DB, MAX_SPIKE_RATE_HZ, MIN_GAIN
 from .distributions import (
     Distribution,
@@ -303,20 +303,6 @@ class DatasetConfig:
     def n_samples(self) -> int:
         """Samples per record."""
         return round(self.fs_hz * self.duration_s)
-
-    def slowest_cage_hz(self) -> float:
-        """The lowest cage frequency (FTF, Hz) a record of this set can have: the slowest shaft
-        on the bearing of the lowest cage order (for a random geometry, the largest ball over
-        pitch diameter at the smallest contact angle)."""
-        def support(key: str) -> tuple[Value, ...]:
-            return self.grid[key] if key in self.grid else self.params[key].support()
-
-        orders = [fault_orders(CATALOGUE[name]).ftf for name in support("bearing") if name != RANDOM_BEARING]
-        if RANDOM_BEARING in support("bearing"):
-            largest_ratio = max(support("diameter_ratio"))
-            smallest_angle_rad = math.radians(min(support("contact_angle_deg")))
-            orders.append((1 - largest_ratio * math.cos(smallest_angle_rad)) / 2)
-        return min(orders) * min(support("rpm")) / 60.0
 
     @property
     def n_chunks(self) -> int:

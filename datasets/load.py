@@ -177,6 +177,17 @@ def load_dataset(path: str | Path) -> tuple[SignalSet, pd.DataFrame]:
     return signals, labels
 
 
+def slowest_cage_hz(path: str | Path) -> float:
+    """The lowest cage frequency (FTF, Hz) among the records of the set in ``path``, from its
+    labels: ``(1 - d cos(alpha) / D) / 2`` times the shaft speed, as
+    :func:`~ballpass.simulate.kinematics.fault_orders` has it (the speeds as drawn, after any cap
+    the sampling rate put on them)."""
+    table = pd.read_csv(Layout(Path(path)).labels,
+                        usecols=["shaft_hz", "ball_diameter_m", "pitch_diameter_m", "contact_angle_rad"])
+    ratio = table["ball_diameter_m"] / table["pitch_diameter_m"] * np.cos(table["contact_angle_rad"])
+    return float(((1.0 - ratio) / 2.0 * table["shaft_hz"]).min())
+
+
 def specs_from_labels(labels: pd.DataFrame) -> list[RecordSpec]:
     """The :class:`RecordSpec` of every row of a labels table (to re-render or inspect)."""
     spec_columns = [c for c in labels.columns if c not in LABEL_COLUMNS]

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from ballpass.cli import main
-from ballpass.datasets import load_dataset
+from ballpass.datasets import load_dataset, specs_from_labels
+from ballpass.errors import InputError
 
 QUICK = ["--duration", "0.05", "--quiet"]
 
@@ -81,9 +82,20 @@ def test_module_entry_point_exits_2_without_traceback(tmp_path):
 
 
 def test_generate_says_when_its_records_are_too_short_to_train_on(tmp_path, capsys):
-    """At 600 rpm the default ranges reach a 3.5 Hz cage rate: 3 bins of it need 0.857 s."""
-    argv = ["generate", "--n", "2", "--quiet", "--fs", "2000", "--set", "resonance_hz=uniform:500,900"]
-    assert main([*argv, "--out", str(tmp_path / "short"), "--duration", "0.8"]) == 0
-    assert "note: records of 0.8 s are too short for train and benchmark" in capsys.readouterr().err
-    assert main([*argv, "--out", str(tmp_path / "long"), "--duration", "0.86"]) == 0
+    """The note comes from the records drawn: a 6205 at 1797 rpm turns its cage at 11.93 Hz, and
+    3 bins of it need 0.2515 s; at 2 kHz the ranges' 3000-3600 rpm are capped to what the rate
+    shows, slower, so 0.4 s is too short, as the features then say too."""
+    from ballpass.diagnose.set_features import features_of_set
+
+    grid = ["generate", "--quiet", "--set", "bearing=6205", "--grid", "rpm=1797", "--grid", "fault=healthy"]
+    assert main([*grid, "--out", str(tmp_path / "short"), "--duration", "0.25"]) == 0
+    assert "note: records of 0.25 s are too short for train and benchmark" in capsys.readouterr().err
+    assert main([*grid, "--out", str(tmp_path / "long"), "--duration", "0.26"]) == 0
     assert "too short" not in capsys.readouterr().err
+    capped = tmp_path / "capped"
+    assert main(["generate", "--quiet", "--n", "6", "--fs", "2000", "--duration", "0.4", "--out", str(capped),
+                 "--set", "rpm=uniform:3000,3600", "--set", "resonance_hz=uniform:500,900"]) == 0
+    assert "note: records of 0.4 s are too short" in capsys.readouterr().err
+    signals, labels = load_dataset(capped)
+    with pytest.raises(InputError, match="too short"):
+        features_of_set(signals, labels["shaft_hz"], [s.geometry for s in specs_from_labels(labels)])

@@ -1,7 +1,6 @@
 """Record parameters: seeded per record, inside the declared ranges, plausible geometry."""
 
 import math
-from functools import partial
 
 import numpy as np
 import pytest
@@ -9,7 +8,6 @@ import pytest
 from ballpass.datasets import load_config, record_spec
 from ballpass.datasets.sampling import MAX_BALL_FILL, label_columns, label_row, record_streams
 from ballpass.simulate.catalogue import CATALOGUE
-from ballpass.simulate.kinematics import fault_frequencies
 
 
 @pytest.fixture(scope="module")
@@ -149,18 +147,3 @@ def test_rub_impacts_are_off_by_default_and_drawn_last():
         orders.add(changed.rub_order)
         assert dataclasses.replace(changed, rub_level=0.0, rub_order=spec.rub_order) == spec
     assert orders == {0.5, 1.0}
-
-
-@pytest.mark.parametrize("params, grid", [
-    (["bearing=random", "rpm=uniform:600,900", "diameter_ratio=uniform:0.2,0.3",
-      "contact_angle_deg=uniform:0,10"], ()),
-    (["rpm=uniform:300,3600", "bearing=choice:6205,6305,random"], ()),
-    ([], ["rpm=300,1797", "bearing=6205,ZA-2115"]),
-])
-def test_no_record_turns_its_cage_slower_than_the_set_says(params, grid):
-    """slowest_cage_hz bounds every drawn record's FTF from below, and the draws come near it."""
-    config = load_config(n=None if grid else 600, params=params, grid=grid)
-    cage_hz = np.array([fault_frequencies(spec.geometry, spec.shaft_hz)["ftf"]
-                        for spec in map(partial(record_spec, config), range(config.n_records))])
-    assert cage_hz.min() >= config.slowest_cage_hz() * (1 - 1e-12)
-    assert cage_hz.min() < config.slowest_cage_hz() * 1.25
