@@ -28,7 +28,6 @@ LINE_FAMILIES = (*FAULT_FAMILIES, "ftf")
 """Every family read in the envelope spectrum, in column order."""
 
 
-
 def family_orders(
     geometry: BearingGeometry | Sequence[BearingGeometry], n_records: int
 ) -> NDArray[np.float64]:

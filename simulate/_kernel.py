@@ -83,7 +83,7 @@ def _contact_force(t, x, y, rec, knots):
         if delta > 0.0 and code != NO_DEFECT:
             delta -= _relief(code, width, depth, defect_angle, shaft, spin / cage, phase, angle, j, tau)
         if delta > 0.0:
-            force = stiffness * delta * math.sqrt(delta)
+            force = stiffness * delta * math.sqrt(delta)      # delta ** BALL_EXPONENT, faster
             fx += force * c
             fy += force * s
         if not jitter:

@@ -21,7 +21,9 @@ fluctuation of the shaft speed. With them the ball angle is
 where ``tau(t) = t + a (1 - cos(w_m t)) / w_m`` is the time a shaft turning at the nominal speed
 needs for the angle the fluctuating shaft (speed ``omega (1 + a sin(w_m t))``) has turned, and
 ``e_j`` is ball ``j``'s jitter. A ball rolls on the outer race, so a ball defect's spin angle is
-``(spin / cage) (theta_0 - theta_0(0))``: its jitter spaces the defect's impacts irregularly too.
+its orientation plus ``(spin / cage) (theta_0(t) - phi)``, ``phi`` the initial phase: its jitter
+spaces the defect's impacts irregularly too (and turns it by ``(spin / cage) e_0(0)`` at the
+start, a random part of its orientation).
 
 A fourth (also off by default) is a rotating unbalance force of amplitude ``r W`` turning with
 the shaft, which joins the static load on the right-hand sides:
@@ -89,7 +91,8 @@ class Defect:
         Depth of the depression, m (the paper uses 0.1 mm).
     angle_rad : float
         Outer: fixed position from the load direction, rad (0 = under the load, the middle of
-        the load zone). Inner: position at t = 0. Ball: orientation of the spall at t = 0.
+        the load zone). Inner: position at t = 0. Ball: orientation of the spall at t = 0, turned
+        further by its ball's initial slip jitter (``(spin / cage) e_0(0)``) when it jitters.
     depth_model : {"geometric", "paper"}
         ``"paper"`` uses ``depth_m`` literally; ``"geometric"`` caps it at ``L^2 / (4 d)``,
         the most a ball of diameter ``d`` can sink into a pit of length ``L`` in a flat
