@@ -21,9 +21,9 @@ fluctuation of the shaft speed. With them the ball angle is
 where ``tau(t) = t + a (1 - cos(w_m t)) / w_m`` is the time a shaft turning at the nominal speed
 needs for the angle the fluctuating shaft (speed ``omega (1 + a sin(w_m t))``) has turned, and
 ``e_j`` is ball ``j``'s jitter. A ball rolls on the outer race, so a ball defect's spin angle is
-its orientation plus ``(spin / cage) (theta_0(t) - phi)``, ``phi`` the initial phase: its jitter
-spaces the defect's impacts irregularly too (and turns it by ``(spin / cage) e_0(0)`` at the
-start, a random part of its orientation).
+its orientation plus ``(spin / cage) (theta_j(t) - theta_0)`` for its ball, ``j = 0`` (``theta_0``
+the initial phase): its jitter spaces the defect's impacts irregularly too (and turns it by
+``(spin / cage) e_0(0)`` at the start, a random part of its orientation).
 
 A fourth (also off by default) is a rotating unbalance force of amplitude ``r W`` turning with
 the shaft, which joins the static load on the right-hand sides:
