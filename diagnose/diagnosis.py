@@ -67,6 +67,7 @@ from .verdict import UNCERTAIN, Diagnosis, LineEvidence
 from .verdict_checks import (
     FAMILY_OF_FAULT,
     lines_read_from,
+    outer_ball_warning,
     shaft_comb_warning,
     weigh_baseline,
     weigh_electrical,
@@ -205,6 +206,8 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
                                         knocking, speed_read=rpm == "auto")
     on_shaft_comb = shaft_comb_warning(verdict, ev)
     warnings += [on_shaft_comb] if on_shaft_comb else []
+    sharing = outer_ball_warning(call.fault_type, ev)
+    warnings += [sharing] if sharing else []
     reasons = [*call.reasons, *reasons]
     verdict = _doubted_by_the_recording(verdict, reasons, warnings, shift, spoiled, head, fs_hz,
                                         lambda: shaft_lines_show(head, fs_read, shaft_read))

@@ -79,6 +79,20 @@ def check_races_apart(geometry: BearingGeometry, slip_tolerance: float) -> None:
             f"(check the {'diameters' if balls_too_small else 'angle'} in --geometry)")
 
 
+def outer_ball_overlap(bpfo: float, two_bsf: float, ftf: float, slip_tolerance: float) -> str | None:
+    """Why the outer-race and ball lines of a bearing (BPFO, 2xBSF and FTF in any one unit)
+    share their search windows, or None: BPFO's window, ``slip_tolerance`` (relative) either
+    side, overlaps that of 2xBSF (then at every harmonic) or of its first cage sideband, where a
+    ball defect's lines stand as high as on the line itself. Deep-groove bearings keep them apart
+    (the 6205's BPFO lies 17 % under 2xBSF - FTF); a full complement of large balls may not."""
+    for name, ball in (("2xBSF", two_bsf), ("2xBSF - FTF", two_bsf - ftf),
+                       ("2xBSF + FTF", two_bsf + ftf)):
+        apart = abs(bpfo / ball - 1.0)
+        if apart < 2 * slip_tolerance:
+            return f"BPFO lies only {apart:.1%} from {name}"
+    return None
+
+
 def sideband_orders(orders: NDArray[np.float64]) -> NDArray[np.float64]:
     """Modulation frequency of each fault family, in orders, shape (N, 3).
 

@@ -34,7 +34,13 @@ import numpy as np
 from ..fault_types import FAMILY_OF_FAULT
 from .band_tones import Tone
 from .electrical_lines import MIN_TONES, LineTones
-from .fault_bands import FAULT_FAMILIES, LINE_FAMILIES, sideband_orders, unexplained_harmonics
+from .fault_bands import (
+    FAULT_FAMILIES,
+    LINE_FAMILIES,
+    outer_ball_overlap,
+    sideband_orders,
+    unexplained_harmonics,
+)
 from .features import EnvelopeEvidence, FeatureOptions
 from .looseness import half_order_lines_db, on_half_order_comb
 from .model import HEALTHY_IMPULSIVENESS_QUANTILE
@@ -150,6 +156,25 @@ def shaft_comb_warning(verdict: str, ev: EnvelopeEvidence) -> str | None:
             f"{own_db - comb_db:.1f} dB over the shaft harmonics beside them: a part knocking once "
             "a turn (looseness, a rub) would give the same lines; look for a once-a-turn impact in "
             "the time signal")
+
+
+def outer_ball_warning(fault_type: str, ev: EnvelopeEvidence) -> str | None:
+    """A warning for an outer-race or ball call (confident or most likely) on a bearing whose
+    outer-race and ball lines share their search windows
+    (:func:`~ballpass.diagnose.fault_bands.outer_ball_overlap`): the envelope reads the same lines
+    for both, and the call rests on the model's other features. It changes no verdict: the model
+    tells such faults apart from those features (10 of 11 calls right on an independent
+    simulator's records, where making them uncertain cost 10 right calls to mend one)."""
+    if fault_type not in ("outer", "ball"):
+        return None
+    tolerance = FeatureOptions().slip_tolerance
+    why = outer_ball_overlap(ev.fault_hz["bpfo"], ev.fault_hz["two_bsf"], ev.fault_hz["ftf"],
+                             tolerance)
+    if why is None:
+        return None
+    return (f"on this bearing {why}, inside the {tolerance:.0%} either side each is searched in: the "
+            "envelope shows the same lines for an outer-race and a ball defect, and the call between "
+            "them rests on the model's other features")
 
 
 def _against_shaft_comb(verdict: str, ev: EnvelopeEvidence) -> tuple[float, float]:

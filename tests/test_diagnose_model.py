@@ -25,12 +25,14 @@ from ballpass.diagnose.verdict import MIN_SIZE_SKILL, UNCERTAIN, LineEvidence
 from ballpass.diagnose.verdict_checks import (
     EVIDENCE_DB,
     lines_read_from,
+    outer_ball_warning,
     own_line_levels,
     shaft_comb_warning,
     weigh_evidence,
 )
 from ballpass.errors import InputError
-from ballpass.simulate.catalogue import bearing_by_name
+from ballpass.simulate.catalogue import CATALOGUE, bearing_by_name, parse_geometry
+from ballpass.simulate.kinematics import fault_frequencies
 from ballpass.simulate.records import RecordSpec, Resonance, synthesize
 
 pytestmark = pytest.mark.xdist_group("model")
@@ -715,3 +717,18 @@ def test_a_baseline_at_another_speed_is_warned_of(small_model):
                for w in slower.warnings), slower.warnings
     same = diagnose_signal(now, fs, geometry, model, rpm=1797.0, baseline=sound(1797.0, 43))
     assert not any("baseline's shaft harmonics" in w for w in same.warnings), same.warnings
+
+
+def test_an_outer_or_ball_call_says_when_the_two_families_share_their_lines():
+    """A full complement of large balls (10 x 19.2 mm on a 69.5 mm pitch) puts BPFO 8.4 % from
+    2xBSF, inside the 5 % either side each is searched: an outer-race or ball call says the
+    envelope cannot tell them apart; no catalogue bearing does, nor a healthy or inner call."""
+    def evidence(geometry):
+        return dataclasses.make_dataclass("Ev", ["fault_hz"])(fault_frequencies(geometry, 8.0))
+
+    full = evidence(parse_geometry("balls=10,d=19.192,D=69.490,angle=7.88"))
+    for fault in ("outer", "ball"):
+        assert "BPFO lies only 8.4% from 2xBSF" in outer_ball_warning(fault, full)
+    assert outer_ball_warning("healthy", full) is None and outer_ball_warning("inner", full) is None
+    assert all(outer_ball_warning(fault, evidence(g)) is None for g in CATALOGUE.values()
+               for fault in ("outer", "ball"))
