@@ -206,6 +206,7 @@ def test_write_error_inside_atomic_write_removes_the_temporary(monkeypatch, tmp_
     assert [p for p in (tmp_path / "set").rglob("*") if p.is_file()] == []
 
 
+@pytest.mark.xdist_group("dask")   # one at a time: each cluster serves HTTP on port 8787
 def test_dask_backend_gives_identical_bytes(reference, tmp_path):
     distributed = pytest.importorskip("dask.distributed")
     import joblib
@@ -217,6 +218,7 @@ def test_dask_backend_gives_identical_bytes(reference, tmp_path):
     assert files(tmp_path / "dask") == files(root)
 
 
+@pytest.mark.xdist_group("dask")   # one at a time: each cluster serves HTTP on port 8787
 def test_dask_scheduler_option_connects_to_a_running_cluster(reference, tmp_path):
     distributed = pytest.importorskip("dask.distributed")
     root, _ = reference
