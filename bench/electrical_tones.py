@@ -27,7 +27,7 @@ from ballpass.datasets.sampling import realistic_spec
 from ballpass.diagnose.diagnosis import diagnose_signal
 from ballpass.diagnose.model_store import load_default_model
 from ballpass.diagnose.verdict import UNCERTAIN
-from ballpass.diagnose.verdict_checks import FAMILY_OF_FAULT
+from ballpass.fault_types import FAMILY_OF_FAULT
 from ballpass.simulate.catalogue import CATALOGUE
 from ballpass.simulate.confounders import rectifier_harmonics, rectifier_orders
 from ballpass.simulate.kinematics import fault_orders

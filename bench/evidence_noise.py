@@ -22,7 +22,8 @@ from joblib import Parallel, delayed
 from tqdm import tqdm
 
 from ballpass.diagnose.features import envelope_evidence
-from ballpass.diagnose.verdict_checks import EVIDENCE_DB, FAMILY_OF_FAULT, own_line_levels
+from ballpass.diagnose.verdict_checks import EVIDENCE_DB, own_line_levels
+from ballpass.fault_types import FAMILY_OF_FAULT
 from ballpass.simulate.catalogue import bearing_by_name
 
 BEARINGS = ("6205", "6305", "ZA-2115", "UER204")

@@ -26,7 +26,7 @@ from tqdm import tqdm
 from ballpass.datasets.sampling import realistic_spec
 from ballpass.diagnose.diagnosis import diagnose_signal
 from ballpass.diagnose.model_store import load_default_model
-from ballpass.diagnose.verdict_checks import FAMILY_OF_FAULT
+from ballpass.fault_types import FAMILY_OF_FAULT
 from ballpass.simulate.catalogue import CATALOGUE
 from ballpass.simulate.records import synthesize
 

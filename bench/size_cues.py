@@ -41,7 +41,7 @@ from ballpass.diagnose.features import extract_features
 from ballpass.diagnose.preprocess import prepare
 from ballpass.diagnose.readers import read_recording
 from ballpass.diagnose.training import default_model_config_path
-from ballpass.diagnose.verdict_checks import FAMILY_OF_FAULT
+from ballpass.fault_types import FAMILY_OF_FAULT
 from ballpass.simulate.impulse_model import surface_speed_m_s
 from ballpass.simulate.kinematics import fault_orders
 from ballpass.simulate.records import synthesize

@@ -32,6 +32,7 @@ import numpy as np
 from scipy.signal import welch
 
 from ..errors import InputError
+from ..fault_types import FAMILY_OF_FAULT
 from ..simulate.geometry import BearingGeometry
 from ..simulate.kinematics import MAX_RPM, fault_orders
 from .band_tones import dominant_tones, without_tones
@@ -65,7 +66,6 @@ from .speed_source import (
 )
 from .verdict import UNCERTAIN, Diagnosis, LineEvidence
 from .verdict_checks import (
-    FAMILY_OF_FAULT,
     lines_read_from,
     outer_ball_warning,
     shaft_comb_warning,

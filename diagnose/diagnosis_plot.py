@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..fault_types import FAMILY_OF_FAULT
 from .features import EnvelopeEvidence, FeatureOptions
 from .report_plots import (
     FAMILY_COLOURS,
@@ -24,7 +25,6 @@ from .report_plots import (
     shade_search_bands,
 )
 from .verdict import Diagnosis, LineEvidence
-from .verdict_checks import FAMILY_OF_FAULT
 
 ZOOM_HARMONICS = 3
 """Harmonics of the focus family the lower panel shows."""

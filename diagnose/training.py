@@ -19,11 +19,11 @@ import pandas as pd
 
 from .. import __version__
 from ..errors import InputError
+from ..fault_types import FAULT_TYPES
 from .features import GAIN_DEPENDENT_FEATURES, INFO_COLUMNS, feature_names
 from .held_out import check_held_out_conditions
 from .model import (
     DEFAULT_FOLDS,
-    FAULT_TYPES,
     MIN_CONFIDENCE,
     MIN_SIZED_RECORDS,
     BearingDiagnosisModel,
