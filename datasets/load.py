@@ -10,6 +10,8 @@ import numpy as np
 import pandas as pd
 
 from ..errors import InputError
+from ..simulate.geometry import BearingGeometry
+from ..simulate.kinematics import fault_orders
 from ..simulate.records import RecordSpec
 from . import storage
 from .sampling import LABEL_COLUMNS
@@ -179,13 +181,12 @@ def load_dataset(path: str | Path) -> tuple[SignalSet, pd.DataFrame]:
 
 def slowest_cage_hz(path: str | Path) -> float:
     """The lowest cage frequency (FTF, Hz) among the records of the set in ``path``, from its
-    labels: ``(1 - d cos(alpha) / D) / 2`` times the shaft speed, as
-    :func:`~ballpass.simulate.kinematics.fault_orders` has it (the speeds as drawn, after any cap
-    the sampling rate put on them)."""
-    table = pd.read_csv(Layout(Path(path)).labels,
-                        usecols=["shaft_hz", "ball_diameter_m", "pitch_diameter_m", "contact_angle_rad"])
-    ratio = table["ball_diameter_m"] / table["pitch_diameter_m"] * np.cos(table["contact_angle_rad"])
-    return float(((1.0 - ratio) / 2.0 * table["shaft_hz"]).min())
+    labels (the speeds as drawn, after any cap the sampling rate put on them)."""
+    geometry_columns = ["n_balls", "ball_diameter_m", "pitch_diameter_m", "contact_angle_rad"]
+    table = pd.read_csv(Layout(Path(path)).labels, usecols=["shaft_hz", *geometry_columns])
+    slowest_shaft_hz = table.groupby(geometry_columns)["shaft_hz"].min()
+    return min(fault_orders(BearingGeometry(int(z), d, pitch, angle)).ftf * shaft_hz
+               for (z, d, pitch, angle), shaft_hz in slowest_shaft_hz.items())
 
 
 def specs_from_labels(labels: pd.DataFrame) -> list[RecordSpec]:

@@ -67,8 +67,8 @@ def check_races_apart(geometry: BearingGeometry, slip_tolerance: float) -> None:
     90 degrees, as in a thrust bearing) that their search windows, ``slip_tolerance`` (relative)
     either side, overlap: the envelope cannot tell the races apart."""
     orders = fault_orders(geometry)
-    apart = orders.bpfi / orders.bpfo - 1.0
-    if apart < 2 * slip_tolerance:
+    apart = _overlapping_gap(orders.bpfi, orders.bpfo, slip_tolerance)
+    if apart is not None:
         ratio = geometry.ball_diameter_m / geometry.pitch_diameter_m
         balls_too_small = ratio < slip_tolerance / (1 + slip_tolerance)     # so even at 0 degrees
         cause = (f"at a ball diameter of {ratio:.2g} x the pitch diameter" if balls_too_small else
@@ -87,10 +87,18 @@ def outer_ball_overlap(bpfo: float, two_bsf: float, ftf: float, slip_tolerance: 
     (the 6205's BPFO lies 17 % under 2xBSF - FTF); a full complement of large balls may not."""
     for name, ball in (("2xBSF", two_bsf), ("2xBSF - FTF", two_bsf - ftf),
                        ("2xBSF + FTF", two_bsf + ftf)):
-        apart = abs(bpfo / ball - 1.0)
-        if apart < 2 * slip_tolerance:
+        apart = _overlapping_gap(bpfo, ball, slip_tolerance)
+        if apart is not None:
             return f"BPFO lies only {apart:.1%} from {name}"
     return None
+
+
+def _overlapping_gap(line: float, other: float, slip_tolerance: float) -> float | None:
+    """The relative gap ``|line / other - 1|`` of two lines whose search windows,
+    ``slip_tolerance`` (relative) either side, overlap (the gap under twice the tolerance), else
+    None."""
+    gap = abs(line / other - 1.0)
+    return gap if gap < 2 * slip_tolerance else None
 
 
 def sideband_orders(orders: NDArray[np.float64]) -> NDArray[np.float64]:
