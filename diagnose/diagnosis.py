@@ -181,9 +181,9 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         if tracking_note:
             spoiled = _found_again(spoiled, signal, fs_hz, speed.shaft_hz)
         windows, starts = _clear_windows(windows, len(signal), spoiled)
-        fs_read, shaft_read = fs_hz * scale, speed.shaft_hz * scale      # as analysed
         top = None if band_shift is None else band_shift.placed_hz[1] * scale     # nothing above
-        features = extract_features(windows, fs_read, shaft_read, geometry, content_top_hz=top)
+        reading = _Reading(geometry, scale, speed.shaft_hz, top, band_shift, window_s)
+        features = reading.features(windows, fs_hz)
     except InputError:
         if speed.doubt:     # a misread speed, not the recording, is what cannot be analysed
             raise SpeedUnreadable(speed.doubt) from None
@@ -194,15 +194,15 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     from_s = shift.at_s if shift and shift.after == call.fault_type else 0.0     # where it is called
     part = signal[round(from_s * fs_hz):]
     ev, lines = (as_read if as_read is not None and from_s == 0.0        # read once already
-                 else _evidence(part, fs_read, shaft_read, geometry, scale, top))
+                 else reading.evidence(part, fs_hz))
     knocking = looseness_warning(ev)
     warnings += [knocking] if knocking else []
+    fs_read = fs_hz * scale
     head = evidence_part(part, fs_read)
     span_note = _evidence_span_note(from_s, len(head) / fs_hz,
                                     len(signal) / fs_hz, call.fault_type if from_s else None)
     verdict, reasons = _checked_verdict(call.verdict, ev, lines, head, fs_hz, features,
-                                        model.healthy_peak_sk_,
-                                        lambda x: _evidence(x, fs_read, shaft_read, geometry, scale, top),
+                                        model.healthy_peak_sk_, partial(reading.evidence, fs_hz=fs_hz),
                                         knocking, speed_read=rpm == "auto")
     on_shaft_comb = shaft_comb_warning(verdict, ev)
     warnings += [on_shaft_comb] if on_shaft_comb else []
@@ -210,44 +210,20 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     warnings += [sharing] if sharing else []
     reasons = [*call.reasons, *reasons]
     verdict = _doubted_by_the_recording(verdict, reasons, warnings, shift, spoiled, head, fs_hz,
-                                        lambda: shaft_lines_show(head, fs_read, shaft_read))
+                                        lambda: shaft_lines_show(head, fs_read, reading.shaft_read_hz))
     baseline_info = None
     if baseline is not None:
-        base_fs = baseline_fs_hz or fs_hz
         try:
-            warnings += [f"the baseline: {w}" for w in
-                         check_signal(baseline, base_fs, min_duration_s=shortest_s)]
-            baseline, base_spoiled = _spoiled_left_out(baseline, base_fs, speed.shaft_hz * 60.0,
-                                                       shortest_s)
-            if base_spoiled.warning:
-                notes = [*(notes or []), f"the baseline: {base_spoiled.warning}"]
-            if follow_speed and speed_range_hz is None:
-                baseline, base_note = follow_baseline_speed(baseline, base_fs, speed.shaft_hz)
-                if base_note:
-                    notes = [*(notes or []), base_note]
-                    base_spoiled = _found_again(base_spoiled, baseline, base_fs, speed.shaft_hz)
-            elsewhere = baseline_speed_warning(baseline, base_fs, speed.shaft_hz, geometry)
-            warnings += [elsewhere] if elsewhere else []
-            if band_shift:                                  # read as the recording is
-                baseline = band_shift.apply(baseline, base_fs)
-            common_s = min(len(part) / fs_hz, len(baseline) / base_fs)     # lines grow with length:
-            _, base_lines = _evidence(baseline[:round(common_s * base_fs)], base_fs * scale,   # compare
-                                      shaft_read, geometry, scale, top)                 # like with like
-            base_windows = _clear_windows(windows_of(baseline, base_fs * scale, window_s), len(baseline),
-                                          base_spoiled)[0]
-            base_features = extract_features(base_windows, base_fs * scale, shaft_read, geometry,
-                                             content_top_hz=top)
+            weighed = _weighed_against_baseline(
+                verdict, baseline, baseline_fs_hz or fs_hz, reading, part=part, fs_hz=fs_hz, lines=lines,
+                features=features, feature_columns=model.feature_columns, shortest_s=shortest_s,
+                track_speed=follow_speed and speed_range_hz is None)
         except InputError as exc:
             raise InputError(f"its baseline: {exc}") from None
-        now_lines = (lines if round(common_s * fs_hz) >= len(part) else
-                     _evidence(part[:round(common_s * fs_hz)], fs_read, shaft_read, geometry, scale,
-                               top)[1])
-        change = novelty(features, base_features, model.feature_columns)
-        verdict, baseline_info = weigh_baseline(verdict, now_lines, base_lines, change)
-        if "note" in baseline_info:
-            reasons.append(baseline_info["note"])
-        if "warning" in baseline_info:
-            warnings.append(baseline_info["warning"])
+        verdict, baseline_info = weighed.verdict, weighed.info
+        warnings += weighed.warnings
+        notes = [*(notes or []), *weighed.notes]
+        reasons += [baseline_info["note"]] if "note" in baseline_info else []
     size, interval, skill = _size_estimate(model, features, call.fault_type)
     read_from = verdict if verdict in FAMILY_OF_FAULT else None
     if read_from:
@@ -270,6 +246,81 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         speed_range_rpm=None if speed.range_hz is None else (speed.range_hz[0] * 60.0,
                                                              speed.range_hz[1] * 60.0),
     )
+
+
+class _Reading(NamedTuple):
+    """How a recording of ``geometry`` whose shaft turns at ``shaft_hz`` (Hz) is read
+    (:func:`_analysis_scale`): time-scaled by ``scale``, nothing read above ``top_hz`` (Hz as
+    analysed; None: the whole band), with the band moved by ``band_shift`` (None: not moved), in
+    windows of ``window_s`` (s as analysed)."""
+
+    geometry: BearingGeometry
+    scale: float
+    shaft_hz: float
+    top_hz: float | None
+    band_shift: BandShift | None
+    window_s: float
+
+    @property
+    def shaft_read_hz(self) -> float:
+        """The shaft speed as analysed (Hz, time-scaled)."""
+        return self.shaft_hz * self.scale
+
+    def evidence(self, signal: np.ndarray, fs_hz: float):
+        """The envelope evidence and lines (:func:`_evidence`) of ``signal``, recorded at ``fs_hz``
+        (Hz), read so."""
+        return _evidence(signal, fs_hz * self.scale, self.shaft_read_hz, self.geometry, self.scale,
+                         self.top_hz)
+
+    def features(self, windows: np.ndarray, fs_hz: float):
+        """The model's features of ``windows`` of a recording at ``fs_hz`` (Hz), read so."""
+        return extract_features(windows, fs_hz * self.scale, self.shaft_read_hz, self.geometry,
+                                content_top_hz=self.top_hz)
+
+
+class _BaselineWeighing(NamedTuple):
+    """A verdict weighed against a baseline recording (:func:`_weighed_against_baseline`)."""
+
+    verdict: str
+    info: dict                       # what the report says of the baseline
+    warnings: list[str]
+    notes: list[str]
+
+
+def _weighed_against_baseline(verdict: str, baseline: np.ndarray, base_fs_hz: float, reading: _Reading, *,
+                              part: np.ndarray, fs_hz: float, lines: list[LineEvidence], features,
+                              feature_columns: list[str], shortest_s: float,
+                              track_speed: bool) -> _BaselineWeighing:
+    """``verdict`` weighed against ``baseline`` (at ``base_fs_hz``, Hz), a recording of the same
+    machine in good condition, read as the recording is (``reading``), over the same length as
+    the ``part`` of it (at ``fs_hz``, Hz) whose envelope ``lines`` were read (lines grow with
+    length), its features against the recording's windows' ``features``: checked as a recording
+    (``shortest_s``: the shortest diagnosed, s), its dropouts and bursts left out, order-tracked
+    to the recording's speed when ``track_speed``, its band moved as the recording's was."""
+    shaft_hz = reading.shaft_hz
+    warnings = [f"the baseline: {w}" for w in check_signal(baseline, base_fs_hz, min_duration_s=shortest_s)]
+    baseline, base_spoiled = _spoiled_left_out(baseline, base_fs_hz, shaft_hz * 60.0, shortest_s)
+    notes = [f"the baseline: {base_spoiled.warning}"] if base_spoiled.warning else []
+    if track_speed:
+        baseline, base_note = follow_baseline_speed(baseline, base_fs_hz, shaft_hz)
+        if base_note:
+            notes.append(base_note)
+            base_spoiled = _found_again(base_spoiled, baseline, base_fs_hz, shaft_hz)
+    elsewhere = baseline_speed_warning(baseline, base_fs_hz, shaft_hz, reading.geometry)
+    warnings += [elsewhere] if elsewhere else []
+    if reading.band_shift:
+        baseline = reading.band_shift.apply(baseline, base_fs_hz)
+    common_s = min(len(part) / fs_hz, len(baseline) / base_fs_hz)
+    _, base_lines = reading.evidence(baseline[:round(common_s * base_fs_hz)], base_fs_hz)
+    base_windows = _clear_windows(windows_of(baseline, base_fs_hz * reading.scale, reading.window_s),
+                                  len(baseline), base_spoiled)[0]
+    base_features = reading.features(base_windows, base_fs_hz)
+    now_lines = (lines if round(common_s * fs_hz) >= len(part) else
+                 reading.evidence(part[:round(common_s * fs_hz)], fs_hz)[1])
+    change = novelty(features, base_features, feature_columns)
+    verdict, info = weigh_baseline(verdict, now_lines, base_lines, change)
+    warnings += [info["warning"]] if "warning" in info else []
+    return _BaselineWeighing(verdict, info, warnings, notes)
 
 
 def _doubted_by_the_recording(verdict: str, reasons: list[str], warnings: list[str],
