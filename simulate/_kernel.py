@@ -160,18 +160,21 @@ def _integrate(p, knots, state0, dt, n_skip, n_keep, acc_out, disp_out, force_ou
             vy += dt / 6.0 * (a1y + 2.0 * a2y + 2.0 * a3y + a4y)
 
 
-# Fast-math without "nnan"/"ninf", so a diverging integration still shows up as NaN or inf.
-_FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
-
+# No fast-math: with "reassoc" LLVM grouped the slip-jitter sum ``angle + catmull_rom(..)``
+# differently in the copy of _contact_force linked into _integrate than in _contact_force's own
+# compilation, and which copy ran depended on whether the process compiled the kernel or loaded
+# it from numba's cache, so a jittered record's bytes changed after the first run. Strict IEEE
+# arithmetic gives every copy the same result (about 10 % slower). Only the kernel is cached:
+# numba's cache key leaves compile flags out, and a helper's entry is filed under the module that
+# defines it (dynamics.py), which would serve a stale compilation when only this file changes.
 if NUMBA_AVAILABLE:
-    _inline = numba.njit(cache=True, fastmath=_FASTMATH)
-    kinematic_time = _inline(kinematic_time)
-    catmull_rom = _inline(catmull_rom)
-    _relief = _inline(_relief)
-    _contact_force = _inline(_contact_force)
-    _applied_force = _inline(_applied_force)
-    _record = _inline(_record)
-    _integrate = numba.njit(cache=True, parallel=True, fastmath=_FASTMATH)(_integrate)
+    kinematic_time = numba.njit(kinematic_time)
+    catmull_rom = numba.njit(catmull_rom)
+    _relief = numba.njit(_relief)
+    _contact_force = numba.njit(_contact_force)
+    _applied_force = numba.njit(_applied_force)
+    _record = numba.njit(_record)
+    _integrate = numba.njit(cache=True, parallel=True)(_integrate)
 
 
 def integrate_compiled(p_tuple, knots, state0, dt, n_skip, n_keep):

@@ -7,6 +7,10 @@ harmonics, rms), never sample by sample, except in the first few tens of millise
 
 from __future__ import annotations
 
+import pickle
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -192,6 +196,40 @@ def test_records_are_independent_of_their_batch():
     for r, case in enumerate(cases):
         alone = simulate([case], **kw)
         np.testing.assert_array_equal(alone.acceleration_m_s2[0], together.acceleration_m_s2[r])
+
+
+_JITTER_PROBE = """
+import hashlib, pickle, sys
+import numpy as np
+from ballpass.simulate import _kernel, simulate
+from ballpass.simulate.dynamics import pack_cases
+from ballpass.simulate.integrator import _kernel_parameters
+mode, case = sys.argv[1], pickle.loads(bytes.fromhex(sys.argv[2]))
+if mode == "contact-force-first":
+    # Compile (or load) _contact_force on its own before the kernel, as compiling the kernel does.
+    p = pack_cases([case], horizon_s=0.01)
+    rec = _kernel._record(_kernel_parameters(p), 0)[0]
+    _kernel._contact_force(0.0, 0.0, 0.0, rec, np.ascontiguousarray(p.jitter_knots_rad[0]))
+acc = simulate(case, fs_hz=12000.0, duration_s=0.05, transient_s=0.05).acceleration_m_s2
+print(sum(_kernel._integrate.stats.cache_hits.values()), hashlib.md5(acc.tobytes()).hexdigest())
+"""
+
+
+@needs_numba
+def test_jittered_records_do_not_depend_on_how_the_kernel_was_loaded():
+    """Same jittered case, same bytes, whether the kernel was compiled (or loaded from numba's
+    cache) after _contact_force's own compilation, as when it is compiled, or loaded alone from
+    the cache (with fast-math's "reassoc" the two runs called differently grouped copies of the
+    jitter sum)."""
+    case = pickle.dumps(BearingCase(bearing_by_name("6205"), 29.95, LOAD_N, paper_defect("ball", 0.5),
+                                    initial_phase_rad=0.3, slip_jitter=0.02, seed=3)).hex()
+    # The first run compiles and caches the kernel if need be; the second then loads it.
+    first, cached = (subprocess.run([sys.executable, "-c", _JITTER_PROBE, mode, case], capture_output=True,
+                                    text=True, check=True).stdout.split()
+                     for mode in ("contact-force-first", "cached"))
+    if cached[0] == "0":
+        pytest.skip("numba could not cache the kernel")
+    assert cached[1] == first[1]
 
 
 @pytest.mark.parametrize(
