@@ -13,7 +13,9 @@ import glob
 import math
 import os
 import re
+import signal
 import sys
+import threading
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import NamedTuple
@@ -31,6 +33,7 @@ EXIT_OK = 0
 EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 130   # 128 + SIGINT, as shells report Ctrl-C
 EXIT_BROKEN_PIPE = 141   # 128 + SIGPIPE
+EXIT_TERMINATED = 143    # 128 + SIGTERM
 _TOOL_DESCRIPTION = ("Tell what is wrong with a rolling-element bearing from an accelerometer recording, "
                      "with a classifier trained on simulated faults.")
 
@@ -766,7 +769,18 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM (a ``kill``, a job scheduler's stop), raised as an interrupt so that a parallel run
+    stops its workers as it does on Ctrl-C (left alone, loky's workers outlive the process)."""
+
+
+def _raise_terminated(signum: int, frame: object) -> None:
+    raise _Terminated
+
+
 def _run(argv: Sequence[str]) -> int:
+    in_main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _raise_terminated) if in_main_thread else None
     try:
         args, unknown = build_parser().parse_known_args(argv)
         if unknown:   # named for the subcommand they were given to, as its other usage errors are
@@ -776,12 +790,18 @@ def _run(argv: Sequence[str]) -> int:
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except _Terminated:
+        print("terminated", file=sys.stderr)
+        return EXIT_TERMINATED
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except BrokenPipeError:     # the reader left (``| head``): stop quietly, as Unix tools do
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())   # no error at exit's flush
         return EXIT_BROKEN_PIPE
+    finally:
+        if in_main_thread:
+            signal.signal(signal.SIGTERM, previous)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

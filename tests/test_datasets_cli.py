@@ -1,8 +1,11 @@
 """`ballpass generate`: summary, config file and overrides, exit codes."""
 
 import json
+import signal
 import subprocess
 import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -99,3 +102,37 @@ def test_generate_says_when_its_records_are_too_short_to_train_on(tmp_path, caps
     signals, labels = load_dataset(capped)
     with pytest.raises(InputError, match="too short"):
         features_of_set(signals, labels["shaft_hz"], [s.geometry for s in specs_from_labels(labels)])
+
+
+def _children(pid: int) -> set[int]:
+    """PIDs of the processes whose parent is ``pid`` (from /proc)."""
+    found = set()
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:   # the process ended meanwhile
+            continue
+        if int(fields[1]) == pid:
+            found.add(int(stat.parent.name))
+    return found
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads the process table in /proc")
+def test_a_terminated_parallel_run_stops_its_workers(tmp_path):
+    """SIGTERM to `generate --jobs 2` ends it with 143 and ends its workers with it (loky's
+    workers outlived it, still computing, before SIGTERM was taken as an interrupt)."""
+    run = subprocess.Popen([sys.executable, "-m", "ballpass.cli", "generate", "--out", str(tmp_path / "t"),
+                            "--n", "4000", "--chunk-size", "8", "--jobs", "2", "--quiet"],
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not any((tmp_path / "t" / "signals").glob("*.npy")) and time.monotonic() < deadline:
+        time.sleep(0.2)     # the workers are up once a chunk is written
+    workers = _children(run.pid)
+    assert workers, "no worker process started"
+    run.send_signal(signal.SIGTERM)
+    _, err = run.communicate(timeout=60)
+    assert run.returncode == 143 and err.strip().endswith("terminated")
+    deadline = time.monotonic() + 10
+    while any(Path(f"/proc/{pid}").exists() for pid in workers) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not any(Path(f"/proc/{pid}").exists() for pid in workers)
