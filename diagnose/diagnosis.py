@@ -64,8 +64,10 @@ from .speed_source import (
     resolve_speed,
     speed_drift_warning,
 )
+from .spikes import isolated_spikes
 from .verdict import UNCERTAIN, Diagnosis, LineEvidence
 from .verdict_checks import (
+    line_comb_warning,
     lines_read_from,
     outer_ball_warning,
     shaft_comb_warning,
@@ -75,6 +77,7 @@ from .verdict_checks import (
     weigh_evidence,
     weigh_half_order_knock,
     weigh_impulsiveness,
+    weigh_spikes,
     weigh_tones,
 )
 from .window_changes import CallChange, call_change
@@ -208,6 +211,10 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     warnings += [on_shaft_comb] if on_shaft_comb else []
     sharing = outer_ball_warning(call.fault_type, ev)
     warnings += [sharing] if sharing else []
+    band = tuple(ev.band.band_hz[0])
+    mains_locked = (line_comb_warning(verdict, ev, line_frequency_tones(head, fs_hz, band))
+                    if verdict in FAMILY_OF_FAULT else None)
+    warnings += [mains_locked] if mains_locked else []
     reasons = [*call.reasons, *reasons]
     verdict = _doubted_by_the_recording(verdict, reasons, warnings, shift, spoiled, head, fs_hz,
                                         lambda: shaft_lines_show(head, fs_read, reading.shaft_read_hz))
@@ -432,7 +439,8 @@ def _checked_verdict(verdict: str, ev, lines: list[LineEvidence], head: np.ndarr
     """A confident call weighed in turn against the envelope lines, those left without the
     dominant tones of the band (``evidence_of`` reads a signal's), the line-frequency tones of
     the recording's ``head`` (at ``fs_hz``), a knock every second turn (``knocking``: the
-    looseness warning, or None), the windows' impulsiveness and, for a speed read from the
+    looseness warning, or None), the windows' impulsiveness, the isolated spikes of ``head``
+    (a "healthy" call read again without them) and, for a speed read from the
     signal (``speed_read``), an envelope repeating at it; the first check that finds it
     unsupported makes it uncertain and gives the reason."""
     band = tuple(ev.band.band_hz[0])
@@ -444,6 +452,8 @@ def _checked_verdict(verdict: str, ev, lines: list[LineEvidence], head: np.ndarr
         lambda v: weigh_half_order_knock(v, ev, knocking),
         lambda v: weigh_impulsiveness(v, float(np.median(features[IMPULSIVENESS_COLUMN])),
                                       healthy_peak_sk),
+        lambda v: weigh_spikes(v, isolated_spikes(head, fs_hz),
+                               lambda spikes: evidence_of(spikes.removed_from(head))),
         lambda v: weigh_estimated_shaft(v, ev) if speed_read else (v, None),
     )
     reasons = []

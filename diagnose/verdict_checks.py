@@ -47,6 +47,7 @@ from .model import HEALTHY_IMPULSIVENESS_QUANTILE
 from .novelty import MIN_WINDOWS, NOVEL_SHARE, Novelty
 from .rules import DETECT_DB
 from .shaft_speed import MIN_SHAFT_LINES, SHAFT_HARMONICS
+from .spikes import Spikes
 from .verdict import UNCERTAIN, LineEvidence
 
 _FAMILY_ROWS = {fault: FAULT_FAMILIES.index(family) for fault, family in FAMILY_OF_FAULT.items()}
@@ -258,6 +259,24 @@ def weigh_tones(verdict: str, ev: EnvelopeEvidence, find_tones: Callable[[float]
                        f"other lines; without it, {reason}")
 
 
+def weigh_spikes(verdict: str, spikes: Spikes | None,
+                 evidence_without: Callable[[Spikes], tuple[EnvelopeEvidence, list[LineEvidence]]]
+                 ) -> tuple[str, str | None]:
+    """A "healthy" call checked against the recording's isolated ``spikes``
+    (:mod:`~ballpass.diagnose.spikes`; None: there are none): each raises the envelope's
+    background under every line, so the envelope evidence of the recording without them
+    (``evidence_without(spikes)``) must show no line standing out either, as
+    :func:`weigh_evidence` asks."""
+    if verdict != "healthy" or spikes is None:
+        return verdict, None
+    ev_without, lines_without = evidence_without(spikes)
+    checked, reason = weigh_evidence(verdict, lines_without, ev_without)
+    if checked != UNCERTAIN:
+        return verdict, None
+    return UNCERTAIN, (f"{spikes.count} isolated spike sample(s), up to {spikes.peak_sigma:.0f} times the "
+                       f"recording's typical level, raise the envelope's background; without them, {reason}")
+
+
 def weigh_electrical(verdict: str, ev: EnvelopeEvidence, tones: LineTones | None) -> tuple[str, str | None]:
     """A fault call checked against the line-frequency ``tones`` of its demodulation band: the
     family's first line, where it was found, must lie off every multiple ``j`` of their line
@@ -271,10 +290,10 @@ def weigh_electrical(verdict: str, ev: EnvelopeEvidence, tones: LineTones | None
         return verdict, None
     family = FAMILY_OF_FAULT[verdict]
     found_hz = ev.found_hz[family]
-    multiple = max(1, round(found_hz / tones.line_hz))
-    window_hz = float(ev.read_window_hz(found_hz))
-    if abs(found_hz - multiple * tones.line_hz) > window_hz:
+    multiple = _line_multiple(ev, family, tones)
+    if multiple is None:
         return verdict, None
+    window_hz = float(ev.read_window_hz(found_hz))
     electrical = tones.off_comb(multiple)
     if electrical >= MIN_TONES:
         return UNCERTAIN, (f"the {verdict} lines ({found_hz:.1f} Hz and its harmonics) sit on multiples "
@@ -290,6 +309,32 @@ def weigh_electrical(verdict: str, ev: EnvelopeEvidence, tones: LineTones | None
                        f"{expected_hz:.1f} Hz the speed gives: pulses locked to the line frequency "
                        "(commutation, switching) make such lines (electrical, or a fault?)")
 
+
+
+def _line_multiple(ev: EnvelopeEvidence, family: str, tones: LineTones) -> int | None:
+    """The multiple of the line frequency of ``tones`` that ``family``'s first line, where it was
+    found, lies on (within the window it is read in), or None."""
+    found_hz = ev.found_hz[family]
+    multiple = max(1, round(found_hz / tones.line_hz))
+    on_it = abs(found_hz - multiple * tones.line_hz) <= float(ev.read_window_hz(found_hz))
+    return multiple if on_it else None
+
+
+def line_comb_warning(verdict: str, ev: EnvelopeEvidence, tones: LineTones | None) -> str | None:
+    """A warning for a fault call whose lines lie on a multiple of the line frequency whose
+    harmonics stand as ``tones`` in the band, where :func:`weigh_electrical` kept it (the speed
+    puts the fault there too): pulses locked to the mains would fill the same comb, and only
+    another speed, or the drive switched off, tells them apart. None otherwise."""
+    if verdict not in FAMILY_OF_FAULT or tones is None:
+        return None
+    family = FAMILY_OF_FAULT[verdict]
+    multiple = _line_multiple(ev, family, tones)
+    if multiple is None:
+        return None
+    return (f"the {verdict} lines ({ev.found_hz[family]:.1f} Hz) lie on {multiple} x the "
+            f"{tones.line_hz:.2f} Hz line frequency, whose harmonics stand as tones in the demodulation "
+            "band: pulses locked to the mains (a rectifier, commutation, switching) would give the same "
+            "lines; confirm with a recording at another speed, or with the drive switched off")
 
 def weigh_impulsiveness(verdict: str, peak_sk: float, healthy_peak_sk: float) -> tuple[str, str | None]:
     """A "healthy" call checked against the record's impulsiveness (spike-trimmed spectral

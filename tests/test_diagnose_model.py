@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 import skops.io as sio
 
+from ballpass.cli import main
 from ballpass.datasets import load_dataset
 from ballpass.diagnose.diagnosis import diagnose_signal, windows_of
 from ballpass.diagnose.features import EnvelopeEvidence
@@ -732,3 +733,29 @@ def test_an_outer_or_ball_call_says_when_the_two_families_share_their_lines():
     assert outer_ball_warning("healthy", full) is None and outer_ball_warning("inner", full) is None
     assert all(outer_ball_warning(fault, evidence(g)) is None for g in CATALOGUE.values()
                for fault in ("outer", "ball"))
+
+
+def _with_spikes(signal: np.ndarray, fs: float, rate_hz: float, level: float, seed: int) -> np.ndarray:
+    """``signal`` with one-sample spikes (``level`` times its standard deviation, either sign) at
+    ``rate_hz`` random times: electrical interference."""
+    rng = np.random.default_rng(seed)
+    at = rng.choice(len(signal), round(rate_hz * len(signal) / fs), replace=False)
+    spiky = signal.copy()
+    spiky[at] += level * signal.std() * rng.choice([-1.0, 1.0], len(at))
+    return spiky
+
+
+def test_spikes_that_bury_a_faults_lines_leave_no_sound_machine(tmp_path):
+    """Five one-sample spikes a second at 50 x the rms raise the envelope's background under every
+    line of a weak inner-race fault (realistic, 10 dB under the noise): the shipped model, whose
+    impulsiveness trims them, then called it HEALTHY (p 0.98). Read again without them, fault
+    lines stand out, so the call is uncertain and says why."""
+    path = tmp_path / "inner.npy"
+    assert main(["simulate", "--bearing", "6205", "--rpm", "1797", "--fault", "inner", "--size", "0.3",
+                 "--realistic", "--model", "impulse", "--snr", "-10", "--fs", "12000", "--duration", "4",
+                 "--seed", "2", "--out", str(path)]) == 0
+    signal, fs, geometry, model = np.load(path), 12000.0, bearing_by_name("6205"), load_default_model()
+    assert diagnose_signal(signal, fs, geometry, model, rpm=1797.0).verdict == "inner"
+    result = diagnose_signal(_with_spikes(signal, fs, 5.0, 50.0, seed=1), fs, geometry, model, rpm=1797.0)
+    assert result.verdict == UNCERTAIN and result.fault_type == "healthy", result.to_text()
+    assert any("isolated spike" in r and "lines stand" in r for r in result.reasons), result.reasons
