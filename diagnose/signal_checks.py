@@ -22,6 +22,15 @@ CLIP_PILE_RATIO = 2.0
 """...and how many times more than on the next value inward (a tail thins out, a clipped top piles up)."""
 MIN_LEVELS = 64
 """Fewer distinct values (about 6 bits) is coarse quantisation."""
+HELD_MIN_S = 5e-3
+"""A run of identical samples this long (s; and :data:`HELD_MIN_SAMPLES`) is a dropout or a
+held sample, in a signal whose noise spans :data:`HELD_MIN_CODES` quantisation steps or more."""
+HELD_MIN_SAMPLES = 16
+"""Fewest identical samples in a row that count as a held stretch, whatever the rate."""
+HELD_MIN_CODES = 20.0
+"""Quantisation steps the signal's robust spread (1.4826 x its median absolute deviation) must
+span before identical samples in a row are taken for a dropout: with fewer, a quiet stretch may
+sit on one code."""
 DC_RATIO = 10.0
 """A mean this many standard deviations away from zero is a large DC offset."""
 DISTINCT_SAMPLE = 1 << 20
@@ -99,6 +108,10 @@ def check_signal(signal: ArrayLike, fs_hz: float | None, *, min_duration_s: floa
     if levels < MIN_LEVELS:
         warnings.append(f"the signal takes only {levels} distinct values (about {math.log2(levels):.0f} "
                         "bits): coarse quantisation hides weak impacts; raise the gain or use a finer range")
+    held = _held_stretches(x, float(fs_hz))
+    if held:
+        warnings.append(f"the signal holds {held}: dropouts, or samples held by the acquisition; check "
+                        "the sensor's cable and the recorder (the envelope is read across them)")
     mean, std = float(x.mean()), float(x.std())
     if abs(mean) > DC_RATIO * std:
         warnings.append(f"the signal has a DC offset ({mean:.3g}) {abs(mean) / std:.0f} times its "
@@ -133,6 +146,30 @@ def _clipped_sides(x: np.ndarray, low: float, high: float) -> str:
             sides.append(f"{at_extreme} samples ({100 * at_extreme / x.size:.2g} %) at the {label} value "
                          f"{extreme:g}")
     return " and ".join(sides)
+
+
+def _held_stretches(x: np.ndarray, fs_hz: float) -> str:
+    """Description of the stretches of ``x`` (at ``fs_hz``, Hz) that hold one value for at least
+    :data:`HELD_MIN_S` (empty: none, or a signal too coarsely quantised to tell)."""
+    min_run = max(HELD_MIN_SAMPLES, math.ceil(HELD_MIN_S * fs_hz))
+    if x.size < min_run:
+        return ""
+    sample = x[:: max(1, x.size // DISTINCT_SAMPLE)]
+    codes = np.unique(sample)
+    step = float(np.diff(codes).min()) if codes.size > 1 else 0.0
+    spread = 1.4826 * float(np.median(np.abs(sample - np.median(sample))))
+    if not spread >= HELD_MIN_CODES * step:
+        return ""
+    same = np.concatenate([[False], x[1:] == x[:-1], [False]])
+    edges = np.flatnonzero(np.diff(same.astype(np.int8)))
+    starts, stops = edges[::2], edges[1::2] + 1        # the run's first sample and one past its last
+    long = (stops - starts) >= min_run
+    if not long.any():
+        return ""
+    lengths, first = stops[long] - starts[long], starts[long]
+    longest = int(np.argmax(lengths))
+    return (f"{long.sum()} stretch(es) of one constant value, {lengths.sum() / x.size:.2%} of it (the "
+            f"longest {1e3 * lengths[longest] / fs_hz:.0f} ms, at {first[longest] / fs_hz:.2f} s)")
 
 
 def spectral_flatness(signal: ArrayLike, fs_hz: float) -> float:

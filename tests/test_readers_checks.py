@@ -89,6 +89,25 @@ def test_coarse_quantisation_is_warned_without_clipping():
     assert not any("clipped" in w for w in warnings)
 
 
+
+def test_stretches_held_at_one_value_are_warned_of_in_a_finely_quantised_signal():
+    """20 ms of zeros and 10 ms of a held sample in a 16-bit recording are dropouts, named with
+    their share and the longest; 4 ms is not (shorter than HELD_MIN_S); in a signal whose noise
+    spans a few codes a quiet stretch on one code is no dropout."""
+    x = np.round(impacts(120_000, 5) * 3000.0)
+    assert check_signal(x, FS) == []
+    held = x.copy()
+    held[6000:6240] = 0.0
+    held[50_000:50_120] = held[49_999]
+    warning = next(w for w in check_signal(held, FS) if "constant value" in w)
+    assert "2 stretch(es)" in warning and "0.30% of it" in warning and "longest 20 ms, at 0.50 s" in warning
+    short = x.copy()
+    short[6000:6048] = 0.0
+    assert check_signal(short, FS) == []
+    coarse = np.round(impacts(120_000, 5) * 2.0)
+    coarse[6000:6240] = 0.0
+    assert not any("constant value" in w for w in check_signal(coarse, FS))
+
 def test_dc_offset_is_warned_only_when_large():
     x = np.random.default_rng(3).standard_normal(10_000)
     assert any("DC offset" in w for w in check_signal(x + 50.0, FS))
