@@ -710,7 +710,7 @@ def _add_generate(sub) -> None:
                    help="grid the parameter over these values (repeatable; the records are then the "
                         "grid points x repeats, so --n is not given)")
     p.add_argument("--jobs", type=worker_count, default=None, help="parallel workers (-1: all cores)")
-    p.add_argument("--backend", choices=["loky", "threading", "multiprocessing", "dask"],
+    p.add_argument("--backend", choices=["loky", "threading", "dask"],   # datasets.generate.BACKENDS
                    default=None, help="joblib backend (dask: see --scheduler)")
     p.add_argument("--scheduler", default=None, help="Dask scheduler address, e.g. tcp://host:8786")
     p.add_argument("--force", action="store_true",
@@ -771,7 +771,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 class _Terminated(KeyboardInterrupt):
     """SIGTERM (a ``kill``, a job scheduler's stop), raised as an interrupt so that a parallel run
-    stops its workers as it does on Ctrl-C (left alone, loky's workers outlive the process)."""
+    stops its workers as it does on Ctrl-C (left alone, loky's workers outlive the process). A
+    compiled loop (the 2-DOF kernel) finishes its call first."""
 
 
 def _raise_terminated(signum: int, frame: object) -> None:
@@ -779,8 +780,11 @@ def _raise_terminated(signum: int, frame: object) -> None:
 
 
 def _run(argv: Sequence[str]) -> int:
-    in_main_thread = threading.current_thread() is threading.main_thread()
-    previous = signal.signal(signal.SIGTERM, _raise_terminated) if in_main_thread else None
+    # only over the default action: a SIGTERM the caller ignores or handles stays theirs
+    take_sigterm = (threading.current_thread() is threading.main_thread()
+                    and signal.getsignal(signal.SIGTERM) is signal.SIG_DFL)
+    if take_sigterm:
+        signal.signal(signal.SIGTERM, _raise_terminated)
     try:
         args, unknown = build_parser().parse_known_args(argv)
         if unknown:   # named for the subcommand they were given to, as its other usage errors are
@@ -800,8 +804,8 @@ def _run(argv: Sequence[str]) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())   # no error at exit's flush
         return EXIT_BROKEN_PIPE
     finally:
-        if in_main_thread:
-            signal.signal(signal.SIGTERM, previous)
+        if take_sigterm:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

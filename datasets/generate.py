@@ -49,7 +49,10 @@ from .config import DatasetConfig
 from .sampling import label_columns, label_row, record_spec
 from .storage import Layout
 
-BACKENDS = ("loky", "threading", "multiprocessing", "dask")
+BACKENDS = ("loky", "threading", "dask")
+"""joblib backends that hand results back as they come (chunks are written, and an interrupted
+run keeps them, as each finishes); joblib's "multiprocessing" one returns only a list at the
+end, and loky runs the same worker processes."""
 LABEL_BYTES_PER_RECORD = 3000
 """Disk a record's labels take, bytes: its rows in the chunk CSV and in labels.csv (about 1 kB
 each with the default ranges), with room for more resonances and tones."""
@@ -237,7 +240,7 @@ def generate_dataset(
         Replace a different dataset, or write into a non-empty folder.
     progress : bool
         Show a tqdm progress bar on stderr.
-    backend : {None, "loky", "threading", "multiprocessing", "dask"}
+    backend : {None, "loky", "threading", "dask"}
         joblib backend; None uses the active one (see the module docstring).
     scheduler : str, optional
         Address of a Dask scheduler (``backend="dask"``).

@@ -10,8 +10,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import InputError
-from ..simulate.geometry import BearingGeometry
-from ..simulate.kinematics import fault_orders
+from ..simulate.kinematics import cage_order
 from ..simulate.records import RecordSpec
 from . import storage
 from .sampling import LABEL_COLUMNS
@@ -182,11 +181,10 @@ def load_dataset(path: str | Path) -> tuple[SignalSet, pd.DataFrame]:
 def slowest_cage_hz(path: str | Path) -> float:
     """The lowest cage frequency (FTF, Hz) among the records of the set in ``path``, from its
     labels (the speeds as drawn, after any cap the sampling rate put on them)."""
-    geometry_columns = ["n_balls", "ball_diameter_m", "pitch_diameter_m", "contact_angle_rad"]
-    table = pd.read_csv(Layout(Path(path)).labels, usecols=["shaft_hz", *geometry_columns])
-    slowest_shaft_hz = table.groupby(geometry_columns)["shaft_hz"].min()
-    return min(fault_orders(BearingGeometry(int(z), d, pitch, angle)).ftf * shaft_hz
-               for (z, d, pitch, angle), shaft_hz in slowest_shaft_hz.items())
+    table = pd.read_csv(Layout(Path(path)).labels,
+                        usecols=["shaft_hz", "ball_diameter_m", "pitch_diameter_m", "contact_angle_rad"])
+    ratio = table["ball_diameter_m"] / table["pitch_diameter_m"] * np.cos(table["contact_angle_rad"])
+    return float((cage_order(ratio) * table["shaft_hz"]).min())
 
 
 def specs_from_labels(labels: pd.DataFrame) -> list[RecordSpec]:

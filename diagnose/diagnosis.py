@@ -37,7 +37,7 @@ from ..simulate.geometry import BearingGeometry
 from ..simulate.kinematics import MAX_RPM, fault_orders
 from .band_tones import dominant_tones, without_tones
 from .clean_stretch import Spoiled, left_out, overlaps, spoiled_stretches
-from .electrical_lines import line_frequency_of, line_frequency_tones
+from .electrical_lines import LineTones, line_frequency_of, line_frequency_tones
 from .fault_bands import check_races_apart
 from .features import FeatureOptions, envelope_evidence, extract_features, top_line_order
 from .looseness import looseness_warning
@@ -64,7 +64,7 @@ from .speed_source import (
     resolve_speed,
     speed_drift_warning,
 )
-from .spikes import isolated_spikes
+from .spikes import loud_events, spikes_left_out
 from .verdict import UNCERTAIN, Diagnosis, LineEvidence
 from .verdict_checks import (
     line_comb_warning,
@@ -77,7 +77,7 @@ from .verdict_checks import (
     weigh_evidence,
     weigh_half_order_knock,
     weigh_impulsiveness,
-    weigh_spikes,
+    weigh_loud_events,
     weigh_tones,
 )
 from .window_changes import CallChange, call_change
@@ -166,6 +166,8 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     warnings = check_signal(signal, fs_hz, min_duration_s=shortest_s)
     _check_rate_for_any_speed(fs_hz, rpm, geometry)
     signal, spoiled = _spoiled_left_out(signal, fs_hz, rpm, shortest_s)
+    signal, spikes = spikes_left_out(signal, fs_hz)
+    warnings += [spikes.warning] if spikes else []
     speed = resolve_speed(signal, fs_hz, rpm, speed_source, speed_range_hz, geometry)
     if rpm == "auto" and not spoiled.stretches:    # looked for in turns of the slowest shaft searched
         signal, spoiled = _spoiled_left_out(signal, fs_hz, speed.shaft_hz * 60.0, shortest_s)
@@ -204,16 +206,15 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     head = evidence_part(part, fs_read)
     span_note = _evidence_span_note(from_s, len(head) / fs_hz,
                                     len(signal) / fs_hz, call.fault_type if from_s else None)
+    line_tones = line_frequency_tones(head, fs_hz, tuple(ev.band.band_hz[0]))
     verdict, reasons = _checked_verdict(call.verdict, ev, lines, head, fs_hz, features,
                                         model.healthy_peak_sk_, partial(reading.evidence, fs_hz=fs_hz),
-                                        knocking, speed_read=rpm == "auto")
+                                        knocking, line_tones, speed_read=rpm == "auto")
     on_shaft_comb = shaft_comb_warning(verdict, ev)
     warnings += [on_shaft_comb] if on_shaft_comb else []
     sharing = outer_ball_warning(call.fault_type, ev)
     warnings += [sharing] if sharing else []
-    band = tuple(ev.band.band_hz[0])
-    mains_locked = (line_comb_warning(verdict, ev, line_frequency_tones(head, fs_hz, band))
-                    if verdict in FAMILY_OF_FAULT else None)
+    mains_locked = line_comb_warning(verdict, ev, line_tones)
     warnings += [mains_locked] if mains_locked else []
     reasons = [*call.reasons, *reasons]
     verdict = _doubted_by_the_recording(verdict, reasons, warnings, shift, spoiled, head, fs_hz,
@@ -302,12 +303,14 @@ def _weighed_against_baseline(verdict: str, baseline: np.ndarray, base_fs_hz: fl
     machine in good condition, read as the recording is (``reading``), over the same length as
     the ``part`` of it (at ``fs_hz``, Hz) whose envelope ``lines`` were read (lines grow with
     length), its features against the recording's windows' ``features``: checked as a recording
-    (``shortest_s``: the shortest diagnosed, s), its dropouts and bursts left out, order-tracked
+    (``shortest_s``: the shortest diagnosed, s), its dropouts, bursts and spikes left out, order-tracked
     to the recording's speed when ``track_speed``, its band moved as the recording's was."""
     shaft_hz = reading.shaft_hz
     warnings = [f"the baseline: {w}" for w in check_signal(baseline, base_fs_hz, min_duration_s=shortest_s)]
     baseline, base_spoiled = _spoiled_left_out(baseline, base_fs_hz, shaft_hz * 60.0, shortest_s)
     notes = [f"the baseline: {base_spoiled.warning}"] if base_spoiled.warning else []
+    baseline, base_spikes = spikes_left_out(baseline, base_fs_hz)
+    notes += [f"the baseline: {base_spikes.warning}"] if base_spikes else []
     if track_speed:
         baseline, base_note = follow_baseline_speed(baseline, base_fs_hz, shaft_hz)
         if base_note:
@@ -434,26 +437,26 @@ def _found_again(spoiled: Spoiled, signal: np.ndarray, fs_hz: float, shaft_hz: f
 
 
 def _checked_verdict(verdict: str, ev, lines: list[LineEvidence], head: np.ndarray, fs_hz: float,
-                     features, healthy_peak_sk: float, evidence_of, knocking: str | None, *,
-                     speed_read: bool) -> tuple[str, list[str]]:
+                     features, healthy_peak_sk: float, evidence_of, knocking: str | None,
+                     line_tones: LineTones | None, *, speed_read: bool) -> tuple[str, list[str]]:
     """A confident call weighed in turn against the envelope lines, those left without the
-    dominant tones of the band (``evidence_of`` reads a signal's), the line-frequency tones of
-    the recording's ``head`` (at ``fs_hz``), a knock every second turn (``knocking``: the
-    looseness warning, or None), the windows' impulsiveness, the isolated spikes of ``head``
-    (a "healthy" call read again without them) and, for a speed read from the
-    signal (``speed_read``), an envelope repeating at it; the first check that finds it
-    unsupported makes it uncertain and gives the reason."""
+    dominant tones of the band (``evidence_of`` reads a signal's; ``head``: the recording read,
+    at ``fs_hz``), the band's line-frequency tones (``line_tones``), a knock every second turn
+    (``knocking``: the looseness warning, or None), the windows' impulsiveness, the loud events
+    of ``head`` (a "healthy" call read again without them) and, for a speed read from the signal
+    (``speed_read``), an envelope repeating at it; the first check that finds it unsupported
+    makes it uncertain and gives the reason."""
     band = tuple(ev.band.band_hz[0])
     checks = (
         lambda v: weigh_evidence(v, lines, ev),
         lambda v: weigh_tones(v, ev, lambda comb_hz: dominant_tones(head, fs_hz, band, comb_hz),
                               lambda tones: evidence_of(without_tones(head, fs_hz, tones))),
-        lambda v: weigh_electrical(v, ev, line_frequency_tones(head, fs_hz, band)),
+        lambda v: weigh_electrical(v, ev, line_tones),
         lambda v: weigh_half_order_knock(v, ev, knocking),
         lambda v: weigh_impulsiveness(v, float(np.median(features[IMPULSIVENESS_COLUMN])),
                                       healthy_peak_sk),
-        lambda v: weigh_spikes(v, isolated_spikes(head, fs_hz),
-                               lambda spikes: evidence_of(spikes.removed_from(head))),
+        lambda v: weigh_loud_events(v, loud_events(head, fs_hz) if v == "healthy" else None,
+                                    lambda events: evidence_of(events.removed_from(head))),
         lambda v: weigh_estimated_shaft(v, ev) if speed_read else (v, None),
     )
     reasons = []

@@ -6,9 +6,14 @@ line, so a few of them (five a second at 50 times the signal's rms) bury a weak 
 while the impulsiveness the model and the checks read trims them on purpose (a sound machine
 with a stray knock is still sound; :mod:`~ballpass.diagnose.kurtogram`). Too short and few to
 spoil a block of turns (:mod:`~ballpass.diagnose.clean_stretch`), they are found here sample by
-sample, against the robust spread of the recording (its median absolute deviation, which the
-spikes themselves barely move), so that a "healthy" call can be read again without them
-(:func:`~ballpass.diagnose.verdict_checks.weigh_spikes`).
+sample: far beyond the robust spread of the recording (its median absolute deviation, which
+the spikes themselves barely move) and far above the peaks of its own impacts (a fault's
+impacts recur, so they set the high quantile of the recording's millisecond peaks; a few
+spikes do not). They are left out of the analysis, a millisecond either side zeroed
+(:func:`spikes_left_out`), and a warning names them. Knocks that recur (a few a second, each
+ringing a few milliseconds) set that quantile as a fault's impacts do and are not left out;
+a "healthy" call is read again without every loud event (:func:`loud_events`), and is doubted
+when fault lines then stand out.
 """
 
 from __future__ import annotations
@@ -21,17 +26,25 @@ SPIKE_SIGMA = 10.0
 """A sample this many robust standard deviations (1.4826 x the median absolute deviation) from
 the median is a spike: Gaussian noise reaches it once in 1e23 samples, and a sound machine's
 vibration has its peaks some 3-6 deviations out."""
+PEAK_MARGIN = 4.0
+"""...and this many times the :data:`PEAK_QUANTILE` quantile of the recording's peaks over
+:data:`GATE_S` stretches: a fault's impacts, which recur at its rate, set that quantile, and a
+spike stands clear of them (at twice it, the strongest impacts of load-modulated inner-race
+and ball faults were taken for spikes: 5 of 240 independent records right -> uncertain)."""
+PEAK_QUANTILE = 0.99
+"""Quantile of the millisecond peaks that stands for the recording's own impacts (a fault
+impacting 20 times a second fills 2 % of the milliseconds)."""
+MAX_GATED = 0.2
+"""Largest share of a recording the gates of its loud events (:func:`loud_events`) may cover:
+beyond it they are the recording (a strongly impulsive fault, nothing but bursts)."""
 GATE_S = 1e-3
 """Time gated either side of a spike sample (s): an impulse's ring in a structure damped a few
 percent lasts about a millisecond at a few kHz."""
-MAX_GATED = 0.2
-"""Largest share of the recording the gates may cover: beyond it the "spikes" are the recording
-(a strongly impulsive fault, or nothing but noise bursts), not accidents in it."""
 
 
 class Spikes(NamedTuple):
-    """The isolated spikes of a recording: how many samples exceed :data:`SPIKE_SIGMA`, the
-    largest in robust standard deviations, and the gate (True near a spike)."""
+    """The isolated spikes of a recording: how many samples are spikes, the largest in robust
+    standard deviations, and the gate (True near a spike)."""
 
     count: int
     peak_sigma: float
@@ -41,23 +54,60 @@ class Spikes(NamedTuple):
         """``signal`` (the one they were found in) about its median, zero in the gates."""
         return np.where(self.gate, 0.0, signal - np.median(signal))
 
+    @property
+    def warning(self) -> str:
+        """One sentence naming the spikes left out."""
+        return (f"{self.count} isolated spike sample(s), up to {self.peak_sigma:.0f} times the recording's "
+                "typical level and far above its own impacts, were left out of the analysis "
+                f"({GATE_S * 1e3:g} ms either side zeroed): electrical spikes or knocks that would bury "
+                "the fault lines; check the sensor's cable and grounding")
+
+
+def spikes_left_out(signal: np.ndarray, fs_hz: float) -> tuple[np.ndarray, Spikes | None]:
+    """``signal`` (at ``fs_hz``, Hz) with its isolated spikes gated out (:meth:`Spikes.removed_from`),
+    and the spikes (None, and ``signal`` as it is, when there is none)."""
+    spikes = isolated_spikes(signal, fs_hz)
+    return (signal, None) if spikes is None else (spikes.removed_from(signal), spikes)
+
 
 def isolated_spikes(signal: np.ndarray, fs_hz: float) -> Spikes | None:
     """The spikes of ``signal`` (at ``fs_hz``, Hz), each gated :data:`GATE_S` either side; None
-    when there is none, or when the gates would cover more than :data:`MAX_GATED` of it."""
+    when there is none. Spikes in more than 1 - :data:`PEAK_QUANTILE` of the milliseconds set
+    the quantile themselves: they are the recording's own impacts, not accidents in it."""
+    return _gated(signal, fs_hz, peak_margin=PEAK_MARGIN)
+
+
+def loud_events(signal: np.ndarray, fs_hz: float) -> Spikes | None:
+    """Every sample of ``signal`` (at ``fs_hz``, Hz) :data:`SPIKE_SIGMA` robust deviations out,
+    recurring or not (a fault's strongest impacts, knocks ringing a few milliseconds), gated
+    :data:`GATE_S` either side: what a "healthy" call must survive without
+    (:func:`~ballpass.diagnose.verdict_checks.weigh_loud_events`). None when there is none, or
+    when the gates cover more than :data:`MAX_GATED` of it (then they are the recording)."""
+    events = _gated(signal, fs_hz, peak_margin=0.0)
+    return None if events is None or events.gate.mean() > MAX_GATED else events
+
+
+def _gated(signal: np.ndarray, fs_hz: float, *, peak_margin: float) -> Spikes | None:
+    """The samples of ``signal`` :data:`SPIKE_SIGMA` robust deviations and ``peak_margin`` times
+    the :data:`PEAK_QUANTILE` quantile of its millisecond peaks out, gated (None: none)."""
     x = np.asarray(signal, dtype=np.float64)
     x = x - np.median(x)
-    sigma = 1.4826 * float(np.median(np.abs(x)))
+    # the mean absolute deviation stands in where most samples sit on the median (a mostly
+    # silent record, a coarse code): both are the standard deviation for Gaussian noise
+    sigma = 1.4826 * float(np.median(np.abs(x))) or 1.2533 * float(np.mean(np.abs(x)))
     if not sigma > 0:
         return None
-    hits = np.flatnonzero(np.abs(x) > SPIKE_SIGMA * sigma)
+    half = max(1, round(GATE_S * fs_hz))
+    threshold = SPIKE_SIGMA * sigma
+    n_stretches = x.size // half
+    if peak_margin and n_stretches:
+        peaks = np.abs(x[:n_stretches * half]).reshape(n_stretches, half).max(axis=1)
+        threshold = max(threshold, peak_margin * float(np.quantile(peaks, PEAK_QUANTILE)))
+    hits = np.flatnonzero(np.abs(x) > threshold)
     if hits.size == 0:
         return None
-    half = max(1, round(GATE_S * fs_hz))
     edges = np.zeros(x.size + 1, dtype=np.int64)
     np.add.at(edges, np.clip(hits - half, 0, x.size), 1)
     np.add.at(edges, np.clip(hits + half + 1, 0, x.size), -1)
     gate = np.cumsum(edges[:-1]) > 0
-    if gate.mean() > MAX_GATED:
-        return None
     return Spikes(int(hits.size), float(np.abs(x[hits]).max() / sigma), gate)

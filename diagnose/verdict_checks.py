@@ -259,22 +259,23 @@ def weigh_tones(verdict: str, ev: EnvelopeEvidence, find_tones: Callable[[float]
                        f"other lines; without it, {reason}")
 
 
-def weigh_spikes(verdict: str, spikes: Spikes | None,
-                 evidence_without: Callable[[Spikes], tuple[EnvelopeEvidence, list[LineEvidence]]]
-                 ) -> tuple[str, str | None]:
-    """A "healthy" call checked against the recording's isolated ``spikes``
-    (:mod:`~ballpass.diagnose.spikes`; None: there are none): each raises the envelope's
-    background under every line, so the envelope evidence of the recording without them
-    (``evidence_without(spikes)``) must show no line standing out either, as
+def weigh_loud_events(verdict: str, events: Spikes | None,
+                      evidence_without: Callable[[Spikes], tuple[EnvelopeEvidence, list[LineEvidence]]]
+                      ) -> tuple[str, str | None]:
+    """A "healthy" call checked against the recording's loud ``events``
+    (:func:`~ballpass.diagnose.spikes.loud_events`; None: there are none): knocks or spikes raise
+    the envelope's background under every line, so the envelope evidence of the recording
+    without them (``evidence_without(events)``) must show no line standing out either, as
     :func:`weigh_evidence` asks."""
-    if verdict != "healthy" or spikes is None:
+    if verdict != "healthy" or events is None:
         return verdict, None
-    ev_without, lines_without = evidence_without(spikes)
+    ev_without, lines_without = evidence_without(events)
     checked, reason = weigh_evidence(verdict, lines_without, ev_without)
     if checked != UNCERTAIN:
         return verdict, None
-    return UNCERTAIN, (f"{spikes.count} isolated spike sample(s), up to {spikes.peak_sigma:.0f} times the "
-                       f"recording's typical level, raise the envelope's background; without them, {reason}")
+    return UNCERTAIN, (f"{events.count} loud sample(s), up to {events.peak_sigma:.0f} times the recording's "
+                       f"typical level (knocks or spikes), raise the envelope's background; without them, "
+                       f"{reason}")
 
 
 def weigh_electrical(verdict: str, ev: EnvelopeEvidence, tones: LineTones | None) -> tuple[str, str | None]:
@@ -310,7 +311,6 @@ def weigh_electrical(verdict: str, ev: EnvelopeEvidence, tones: LineTones | None
                        "(commutation, switching) make such lines (electrical, or a fault?)")
 
 
-
 def _line_multiple(ev: EnvelopeEvidence, family: str, tones: LineTones) -> int | None:
     """The multiple of the line frequency of ``tones`` that ``family``'s first line, where it was
     found, lies on (within the window it is read in), or None."""
@@ -335,6 +335,7 @@ def line_comb_warning(verdict: str, ev: EnvelopeEvidence, tones: LineTones | Non
             f"{tones.line_hz:.2f} Hz line frequency, whose harmonics stand as tones in the demodulation "
             "band: pulses locked to the mains (a rectifier, commutation, switching) would give the same "
             "lines; confirm with a recording at another speed, or with the drive switched off")
+
 
 def weigh_impulsiveness(verdict: str, peak_sk: float, healthy_peak_sk: float) -> tuple[str, str | None]:
     """A "healthy" call checked against the record's impulsiveness (spike-trimmed spectral

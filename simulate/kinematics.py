@@ -47,7 +47,13 @@ def fault_orders(geometry: BearingGeometry) -> FaultOrders:
     r = geometry.diameter_ratio
     z = geometry.n_balls
     bsf = geometry.pitch_diameter_m / (2 * geometry.ball_diameter_m) * (1 - r * r)
-    return FaultOrders(ftf=(1 - r) / 2, bpfo=z * (1 - r) / 2, bpfi=z * (1 + r) / 2, bsf=bsf)
+    return FaultOrders(ftf=cage_order(r), bpfo=z * cage_order(r), bpfi=z * (1 + r) / 2, bsf=bsf)
+
+
+def cage_order(diameter_ratio):
+    """The cage's speed in shaft orders, ``FTF = (1 - r) / 2``, for ``r = (d / D) cos(alpha)``
+    (:attr:`~ballpass.simulate.geometry.BearingGeometry.diameter_ratio`; a float or an array)."""
+    return (1 - diameter_ratio) / 2
 
 
 def fault_frequencies(geometry: BearingGeometry, shaft_hz: float) -> dict[str, float]:

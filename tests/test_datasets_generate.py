@@ -7,7 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from ballpass.cli import main
 from ballpass.datasets import generate_dataset, load_config, load_dataset, specs_from_labels
+from ballpass.datasets.generate import BACKENDS
 from ballpass.datasets.sampling import label_columns
 from ballpass.datasets.storage import Layout
 from ballpass.errors import InputError
@@ -228,6 +230,18 @@ def test_dask_scheduler_option_connects_to_a_running_cluster(reference, tmp_path
                          scheduler=cluster.scheduler.address)
     assert files(tmp_path / "dask") == files(root)
 
+
+
+@pytest.mark.parametrize("backend", [b for b in BACKENDS if b != "dask"])
+def test_every_local_backend_gives_identical_bytes(backend, reference, tmp_path):
+    """Each backend `generate --backend` offers runs and gives the same set (joblib's
+    "multiprocessing" one, which hands back no result before all are done, was offered and
+    crashed with a traceback)."""
+    root, _ = reference
+    generate_dataset(small_config(), tmp_path / backend, jobs=2, backend=backend)
+    assert files(tmp_path / backend) == files(root)
+    assert main(["generate", "--backend", backend, "--n", "2", "--duration", "0.05", "--quiet",
+                 "--out", str(tmp_path / f"cli-{backend}")]) == 0
 
 def test_unknown_backend_and_lonely_scheduler_are_input_errors(tmp_path):
     with pytest.raises(InputError, match="unknown backend"):

@@ -8,8 +8,10 @@ import json
 import math
 import pickle
 import re
+from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 import skops.io as sio
 
@@ -652,16 +654,17 @@ def test_white_noise_with_shaft_lines_is_a_turning_machine_not_a_dead_sensor(sma
 def test_a_spike_in_a_short_recording_is_left_out_when_the_speed_is_estimated_too(small_model):
     """A 4 s recording holds too few blocks of the slowest shaft ``--rpm auto`` searches (5 Hz) to
     find a burst in, so a spike 10000 times the rms was kept, flattened the spectrum ("white
-    noise") and the lines; it is looked for again in turns of the speed estimated, left out as
-    with the speed given, and the speed estimated again without it."""
+    noise") and the lines. With the speed given its block is a burst; with it estimated, the
+    spike is left out as an isolated spike before the speed is read."""
     model, _ = small_model
     geometry = bearing_by_name("6205")
     signal, fs = _record("outer", seed=21, duration=4.0)
     signal[round(1.6 * fs)] = 1e4 * np.std(signal)
     given = diagnose_signal(signal, fs, geometry, model, rpm=1797.0)
     auto = diagnose_signal(signal, fs, geometry, model, rpm="auto")
+    assert any("a burst" in w and "left out of the analysis" in w for w in given.warnings)
+    assert any("1 isolated spike sample(s)" in w and "left out of the analysis" in w for w in auto.warnings)
     for result in (given, auto):
-        assert any("a burst" in w and "left out of the analysis" in w for w in result.warnings)
         assert not any("white noise" in w for w in result.warnings)
         assert next(e for e in result.evidence if e.family == "outer").prominence_db > 10.0
     assert auto.shaft_hz == pytest.approx(1797.0 / 60.0, rel=0.01)
@@ -745,17 +748,45 @@ def _with_spikes(signal: np.ndarray, fs: float, rate_hz: float, level: float, se
     return spiky
 
 
-def test_spikes_that_bury_a_faults_lines_leave_no_sound_machine(tmp_path):
+def test_spikes_that_would_bury_a_faults_lines_are_left_out(tmp_path):
     """Five one-sample spikes a second at 50 x the rms raise the envelope's background under every
-    line of a weak inner-race fault (realistic, 10 dB under the noise): the shipped model, whose
-    impulsiveness trims them, then called it HEALTHY (p 0.98). Read again without them, fault
-    lines stand out, so the call is uncertain and says why."""
+    line of a weak inner-race fault (realistic, 10 dB under the noise): read with them, the shipped
+    model, whose impulsiveness trims them, called it HEALTHY (p 0.98). Left out, the fault is
+    diagnosed as without them, and a warning names them."""
     path = tmp_path / "inner.npy"
     assert main(["simulate", "--bearing", "6205", "--rpm", "1797", "--fault", "inner", "--size", "0.3",
                  "--realistic", "--model", "impulse", "--snr", "-10", "--fs", "12000", "--duration", "4",
                  "--seed", "2", "--out", str(path)]) == 0
     signal, fs, geometry, model = np.load(path), 12000.0, bearing_by_name("6205"), load_default_model()
-    assert diagnose_signal(signal, fs, geometry, model, rpm=1797.0).verdict == "inner"
+    clean = diagnose_signal(signal, fs, geometry, model, rpm=1797.0)
+    assert clean.verdict == "inner" and not any("spike" in w for w in clean.warnings)
     result = diagnose_signal(_with_spikes(signal, fs, 5.0, 50.0, seed=1), fs, geometry, model, rpm=1797.0)
+    assert result.verdict == "inner", result.to_text()
+    assert any("20 isolated spike sample(s)" in w and "left out" in w for w in result.warnings), \
+        result.warnings
+
+
+REAL = Path(__file__).resolve().parents[2] / "shared" / "data" / "real"
+
+
+def test_knocks_that_bury_a_faults_lines_leave_no_sound_machine():
+    """Fifty knocks ringing 3 kHz at 100 x the rms in CWRU's B007_0 (a 0.007 in ball fault, 10 s,
+    *uncertain* as recorded) recur as often as a slow fault's impacts, so they are not left out as
+    isolated spikes, and its spike-trimmed impulsiveness stays under a sound machine's: read with
+    them, the shipped model called it HEALTHY (p 0.99). Read again without every loud event, fault
+    lines stand out, so the call is uncertain and says why."""
+    path = REAL / "cwru_12k_de" / "B007_0_118.csv"
+    if not path.exists():
+        pytest.skip("shared real recordings not available")
+    signal = pd.read_csv(path).iloc[:, 0].to_numpy(dtype=float)
+    fs, geometry, model = 12000.0, bearing_by_name("6205"), load_default_model()
+    rng = np.random.default_rng(1)
+    t = np.arange(round(0.01 * fs)) / fs
+    ring = np.exp(-0.05 * 2 * np.pi * 3000.0 * t) * np.cos(2 * np.pi * 3000.0 * t)
+    impulses = np.zeros_like(signal)
+    at = rng.choice(len(signal), round(5 * len(signal) / fs), replace=False)
+    impulses[at] = 100.0 * signal.std() * rng.choice([-1.0, 1.0], len(at))
+    result = diagnose_signal(signal + np.convolve(impulses, ring)[:len(signal)], fs, geometry, model,
+                             rpm=1796.0)
     assert result.verdict == UNCERTAIN and result.fault_type == "healthy", result.to_text()
-    assert any("isolated spike" in r and "lines stand" in r for r in result.reasons), result.reasons
+    assert any("loud sample(s)" in r and "lines stand" in r for r in result.reasons), result.reasons

@@ -141,12 +141,14 @@ def test_pulses_locked_to_the_line_frequency_beside_the_fault_frequency_are_not_
 def test_pulses_locked_to_the_line_frequency_on_the_fault_frequency_are_warned_of():
     """Glitches at 100 Hz on a sound 6205 whose BPFO the speed puts at 100 Hz too: the outer lines
     are where a fault's would be, and nothing in the envelope tells the two apart, so a call kept
-    there says so; a real fault off every multiple of 50 Hz gets no such warning."""
+    there says so; a real fault off every multiple of 50 Hz gets no such warning, with the
+    line-frequency tones in the band as well."""
     geometry, model = CATALOGUE["6205"], load_default_model()
     rpm = 60.0 * 100.0 / fault_orders(geometry).bpfo
     x = machine("healthy", rpm, seed=5)
     d = diagnose_signal(x + glitches(x.size, 100.0, 2 * x.std()), FS, geometry, model, rpm=rpm)
     assert d.verdict == "outer", d.to_text()      # the pulses make a textbook outer-race comb
     assert any("lie on 2 x the 50.00 Hz line frequency" in w for w in d.warnings), d.to_text()
-    fault = diagnose_signal(machine("outer", 1797.0, seed=4), FS, geometry, model, rpm=1797.0)
+    x = machine("outer", 1797.0, seed=4)
+    fault = diagnose_signal(x + 0.5 * x.std() * tones(50.0, 4.0), FS, geometry, model, rpm=1797.0)
     assert fault.verdict == "outer" and not any("line frequency" in w for w in fault.warnings)

@@ -1,10 +1,10 @@
-"""Isolated spikes: found against the recording's robust spread, gated, and only where few."""
+"""Isolated spikes: found against the recording's robust spread and its own impacts' peaks, gated."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from ballpass.diagnose.spikes import GATE_S, MAX_GATED, SPIKE_SIGMA, isolated_spikes
+from ballpass.diagnose.spikes import GATE_S, PEAK_QUANTILE, SPIKE_SIGMA, isolated_spikes
 
 FS = 12000.0
 
@@ -32,10 +32,13 @@ def test_spikes_are_counted_sized_and_gated_either_side():
     assert np.array_equal(cleaned[~spikes.gate], (x - np.median(x))[~spikes.gate])
 
 
-def test_spikes_gated_over_more_than_a_fifth_of_the_recording_are_the_recording():
+def test_impacts_recurring_in_many_milliseconds_are_the_recordings_own_not_spikes():
+    """Impacts 40 times the noise in 3 % of the milliseconds set the quantile of the peaks: they
+    are a fault's, not spikes; a few much stronger samples among them are spikes."""
     x = np.random.default_rng(2).standard_normal(120_000)
-    period = round(2 * GATE_S * FS / MAX_GATED * 0.9)     # gates just over MAX_GATED of the record
-    x[::period] = 100.0
+    period = round(GATE_S * FS / (3 * (1 - PEAK_QUANTILE)))     # one impact in 33 milliseconds
+    x[::period] = 40.0
     assert isolated_spikes(x, FS) is None
-    x[::2 * period] = 0.0     # half as many: gated under MAX_GATED
-    assert isolated_spikes(x, FS) is not None
+    x[[5000, 70_001]] = [200.0, -180.0]     # over PEAK_MARGIN (4) x the impacts' 40
+    spikes = isolated_spikes(x, FS)
+    assert spikes.count == 2 and 190 < spikes.peak_sigma < 210
