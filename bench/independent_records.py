@@ -29,18 +29,17 @@ import pandas as pd
 from joblib import Parallel, delayed
 from scipy.signal import fftconvolve
 from tqdm import tqdm
+from verdict_outcomes import REFUSED, outcome, report_wrong_and_save
 
 from ballpass.diagnose.diagnosis import diagnose_signal
 from ballpass.diagnose.model_store import model_at
 from ballpass.diagnose.verdict import UNCERTAIN
 from ballpass.errors import InputError
 from ballpass.fault_types import FAULT_TYPES
-from ballpass.fileio import atomic_path
 from ballpass.simulate.catalogue import CATALOGUE
 from ballpass.simulate.geometry import BearingGeometry
 
 RATES_HZ = (12_000.0, 20_000.0, 25_600.0, 48_000.0, 51_200.0)
-REFUSED = "refused"
 
 
 def fault_rates_hz(geometry: BearingGeometry, shaft_hz: float) -> dict[str, float]:
@@ -184,12 +183,6 @@ def diagnose_seed(seed: int, rpm_error: float) -> dict:
             "verdict": verdict, "most_likely": likely, "probability": p}
 
 
-def outcome(row: pd.Series) -> str:
-    if row["verdict"] in (UNCERTAIN, REFUSED):
-        return row["verdict"]
-    return "right" if row["verdict"] == row["truth"] else "wrong"
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--seeds", type=int, default=240, help="records (seeds 0..N-1)")
@@ -207,14 +200,8 @@ def main() -> None:
           f"{(table['outcome'] == UNCERTAIN).mean():.1%}, confidently wrong "
           f"{(table['outcome'] == 'wrong').mean():.1%}\n")
     print(counts.to_string(), "\n")
-    wrong = table[table["outcome"] == "wrong"]
-    print("confidently wrong:" if len(wrong) else "no confidently wrong call")
-    if len(wrong):
-        print(wrong[["seed", "truth", "verdict", "probability", "bearing", "rpm", "fs_hz", "snr_db"]]
-              .round(2).to_string(index=False))
-    if args.out:
-        with atomic_path(args.out) as tmp:
-            table.to_csv(tmp, index=False)
+    report_wrong_and_save(table, ["seed", "truth", "verdict", "probability", "bearing", "rpm", "fs_hz",
+                                  "snr_db"], args.out)
 
 
 if __name__ == "__main__":

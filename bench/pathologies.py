@@ -30,6 +30,7 @@ import pandas as pd
 from joblib import Parallel, delayed
 from scipy.signal import butter, sosfilt
 from tqdm import tqdm
+from verdict_outcomes import REFUSED, outcome, report_wrong_and_save
 
 from ballpass.datasets.sampling import realistic_spec
 from ballpass.diagnose.diagnosis import diagnose_signal
@@ -37,7 +38,6 @@ from ballpass.diagnose.model_store import model_at
 from ballpass.diagnose.verdict import UNCERTAIN
 from ballpass.errors import InputError
 from ballpass.fault_types import FAULT_TYPES
-from ballpass.fileio import atomic_path
 from ballpass.simulate.catalogue import CATALOGUE
 from ballpass.simulate.records import synthesize
 
@@ -45,7 +45,6 @@ FS_HZ = 12_000.0
 RPM = 1797.0
 DURATION_S = 4.0
 BEARINGS = ("6205", "6203")
-REFUSED = "refused"
 
 
 def _every(x: np.ndarray, period_s: float, length_s: float,
@@ -132,12 +131,6 @@ def diagnose_case(bearing: str, fault: str, seed: int) -> list[dict]:
     return rows
 
 
-def outcome(row: pd.Series) -> str:
-    if row["verdict"] in (REFUSED, UNCERTAIN):
-        return row["verdict"]
-    return "right" if row["verdict"] == row["truth"] else "wrong"
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=5, help="records per bearing and type (seeds 0..N-1)")
@@ -155,14 +148,8 @@ def main() -> None:
     print(f"{len(cases)} realistic records ({', '.join(BEARINGS)} at {RPM:g} rpm, {DURATION_S:g} s at "
           f"{FS_HZ:g} Hz, 0.5 mm defects), each damaged {len(PATHOLOGIES) - 1} ways; % of diagnoses:\n")
     print(shares.round(1).to_string(), "\n")
-    wrong = table[table["outcome"] == "wrong"]
-    print("confidently wrong:" if len(wrong) else "no confidently wrong call")
-    if len(wrong):
-        print(wrong[["pathology", "bearing", "truth", "seed", "verdict", "probability"]]
-              .round(2).to_string(index=False))
-    if args.out:
-        with atomic_path(args.out) as tmp:
-            table.to_csv(tmp, index=False)
+    report_wrong_and_save(table, ["pathology", "bearing", "truth", "seed", "verdict", "probability"],
+                          args.out)
 
 
 if __name__ == "__main__":
