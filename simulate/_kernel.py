@@ -167,6 +167,9 @@ def _integrate(p, knots, state0, dt, n_skip, n_keep, acc_out, disp_out, force_ou
 # arithmetic gives every copy the same result (about 10 % slower). Only the kernel is cached:
 # numba's cache key leaves compile flags out, and a helper's entry is filed under the module that
 # defines it (dynamics.py), which would serve a stale compilation when only this file changes.
+# The cached kernel holds what it calls from dynamics.py (catmull_rom, kinematic_time, the defect
+# codes), and numba renews it only when this file changes: after editing those alone, delete
+# simulate/__pycache__/_kernel._integrate-*.nb[ci] (an installed release has every file new).
 if NUMBA_AVAILABLE:
     kinematic_time = numba.njit(kinematic_time)
     catmull_rom = numba.njit(catmull_rom)
