@@ -166,14 +166,15 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     warnings = check_signal(signal, fs_hz, min_duration_s=shortest_s)
     _check_rate_for_any_speed(fs_hz, rpm, geometry)
     signal, spoiled = _spoiled_left_out(signal, fs_hz, rpm, shortest_s)
-    signal, spikes = spikes_left_out(signal, fs_hz)
-    warnings += [spikes.warning] if spikes else []
     speed = resolve_speed(signal, fs_hz, rpm, speed_source, speed_range_hz, geometry)
     if rpm == "auto" and not spoiled.stretches:    # looked for in turns of the slowest shaft searched
         signal, spoiled = _spoiled_left_out(signal, fs_hz, speed.shaft_hz * 60.0, shortest_s)
         if spoiled.stretches:                      # the estimate was made through them: again
             speed = resolve_speed(signal, fs_hz, rpm, speed_source, speed_range_hz, geometry)
     warnings += [spoiled.warning] if spoiled.warning else []
+    machine_hz = list(fault_orders(geometry).in_hz(speed.shaft_hz).values())
+    signal, spikes = spikes_left_out(signal, fs_hz, machine_hz)
+    warnings += [spikes.warning] if spikes else []
     tracking_note = None
     if follow_speed and speed_range_hz is None:
         signal, speed, tracking_note = follow_speed_changes(signal, fs_hz, speed)
@@ -309,7 +310,8 @@ def _weighed_against_baseline(verdict: str, baseline: np.ndarray, base_fs_hz: fl
     warnings = [f"the baseline: {w}" for w in check_signal(baseline, base_fs_hz, min_duration_s=shortest_s)]
     baseline, base_spoiled = _spoiled_left_out(baseline, base_fs_hz, shaft_hz * 60.0, shortest_s)
     notes = [f"the baseline: {base_spoiled.warning}"] if base_spoiled.warning else []
-    baseline, base_spikes = spikes_left_out(baseline, base_fs_hz)
+    baseline, base_spikes = spikes_left_out(baseline, base_fs_hz,
+                                            list(fault_orders(reading.geometry).in_hz(shaft_hz).values()))
     notes += [f"the baseline: {base_spikes.warning}"] if base_spikes else []
     if track_speed:
         baseline, base_note = follow_baseline_speed(baseline, base_fs_hz, shaft_hz)

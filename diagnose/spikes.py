@@ -9,15 +9,18 @@ spoil a block of turns (:mod:`~ballpass.diagnose.clean_stretch`), they are found
 sample: far beyond the robust spread of the recording (its median absolute deviation, which
 the spikes themselves barely move) and far above the peaks of its own impacts (a fault's
 impacts recur, so they set the high quantile of the recording's millisecond peaks; a few
-spikes do not). They are left out of the analysis, a millisecond either side zeroed
-(:func:`spikes_left_out`), and a warning names them. Knocks that recur (a few a second, each
-ringing a few milliseconds) set that quantile as a fault's impacts do and are not left out;
+spikes do not) and keeping no phase with the machine's frequencies (a slow fault's strongest
+impacts stand out so too, but recur at its rate). They are left out of the analysis, a
+millisecond either side zeroed (:func:`spikes_left_out`), and a warning names them. Knocks
+that recur (a few a second, each ringing a few milliseconds) set that quantile as a fault's
+impacts do and are not left out;
 a "healthy" call is read again without every loud event (:func:`loud_events`), and is doubted
 when fault lines then stand out.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
@@ -37,6 +40,14 @@ impacting 20 times a second fills 2 % of the milliseconds)."""
 MAX_GATED = 0.2
 """Largest share of a recording the gates of its loud events (:func:`loud_events`) may cover:
 beyond it they are the recording (a strongly impulsive fault, nothing but bursts)."""
+RECUR_SLIP = 0.03
+"""Relative search either side of a machine frequency for a comb the spikes may recur on (a
+fault's slip, and a speed a few percent off)."""
+RECUR_MARGIN = 6.0
+"""How far ``N R^2`` (``N`` spikes, ``R`` the length of their mean phasor at a frequency) must
+stand over the log of the frequencies tried for the spikes to recur there: random times give
+``N R^2`` about 1 per frequency, so the best of ``M`` tried about ``ln M``, and e^-6 is the
+chance to pass it by luck."""
 GATE_S = 1e-3
 """Time gated either side of a spike sample (s): an impulse's ring in a structure damped a few
 percent lasts about a millisecond at a few kHz."""
@@ -54,6 +65,11 @@ class Spikes(NamedTuple):
         """``signal`` (the one they were found in) about its median, zero in the gates."""
         return np.where(self.gate, 0.0, signal - np.median(signal))
 
+    def times_s(self, fs_hz: float) -> np.ndarray:
+        """The middle of each gated stretch (s): one per spike, or per cluster of spike samples."""
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], self.gate.astype(np.int8), [0]])))
+        return (edges[::2] + edges[1::2] - 1) / 2.0 / fs_hz
+
     @property
     def warning(self) -> str:
         """One sentence naming the spikes left out."""
@@ -63,11 +79,31 @@ class Spikes(NamedTuple):
                 "the fault lines; check the sensor's cable and grounding")
 
 
-def spikes_left_out(signal: np.ndarray, fs_hz: float) -> tuple[np.ndarray, Spikes | None]:
+def spikes_left_out(signal: np.ndarray, fs_hz: float,
+                    machine_hz: Sequence[float]) -> tuple[np.ndarray, Spikes | None]:
     """``signal`` (at ``fs_hz``, Hz) with its isolated spikes gated out (:meth:`Spikes.removed_from`),
-    and the spikes (None, and ``signal`` as it is, when there is none)."""
+    and the spikes; None, and ``signal`` as it is, when there is none, or when they recur on one
+    of the ``machine_hz`` (Hz: the shaft, cage and fault frequencies): then they are the
+    machine's, a slow fault's strongest impacts or a knock once a turn, not accidents."""
     spikes = isolated_spikes(signal, fs_hz)
-    return (signal, None) if spikes is None else (spikes.removed_from(signal), spikes)
+    if spikes is None or recurs(spikes.times_s(fs_hz), machine_hz, len(signal) / fs_hz):
+        return signal, None
+    return spikes.removed_from(signal), spikes
+
+
+def recurs(times_s: np.ndarray, frequencies_hz: Sequence[float], duration_s: float) -> bool:
+    """Whether events at ``times_s`` (s, in a recording of ``duration_s``) keep phase with one of
+    ``frequencies_hz`` (Hz), searched :data:`RECUR_SLIP` either side in steps that turn the
+    phase an eighth of a cycle over the recording (:data:`RECUR_MARGIN`)."""
+    if len(times_s) < 3:
+        return False
+    step_hz = 1.0 / (8.0 * duration_s)
+    trial_hz = np.concatenate([np.arange(f * (1 - RECUR_SLIP), f * (1 + RECUR_SLIP), step_hz)
+                               for f in frequencies_hz if f > 0])
+    if trial_hz.size == 0:
+        return False
+    phasors = np.exp(2j * np.pi * trial_hz[:, None] * np.asarray(times_s)[None, :]).mean(axis=1)
+    return bool(len(times_s) * np.max(np.abs(phasors)) ** 2 > np.log(trial_hz.size) + RECUR_MARGIN)
 
 
 def isolated_spikes(signal: np.ndarray, fs_hz: float) -> Spikes | None:

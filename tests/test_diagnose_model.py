@@ -654,17 +654,16 @@ def test_white_noise_with_shaft_lines_is_a_turning_machine_not_a_dead_sensor(sma
 def test_a_spike_in_a_short_recording_is_left_out_when_the_speed_is_estimated_too(small_model):
     """A 4 s recording holds too few blocks of the slowest shaft ``--rpm auto`` searches (5 Hz) to
     find a burst in, so a spike 10000 times the rms was kept, flattened the spectrum ("white
-    noise") and the lines. With the speed given its block is a burst; with it estimated, the
-    spike is left out as an isolated spike before the speed is read."""
+    noise") and the lines; it is looked for again in turns of the speed estimated, left out as
+    with the speed given, and the speed estimated again without it."""
     model, _ = small_model
     geometry = bearing_by_name("6205")
     signal, fs = _record("outer", seed=21, duration=4.0)
     signal[round(1.6 * fs)] = 1e4 * np.std(signal)
     given = diagnose_signal(signal, fs, geometry, model, rpm=1797.0)
     auto = diagnose_signal(signal, fs, geometry, model, rpm="auto")
-    assert any("a burst" in w and "left out of the analysis" in w for w in given.warnings)
-    assert any("1 isolated spike sample(s)" in w and "left out of the analysis" in w for w in auto.warnings)
     for result in (given, auto):
+        assert any("a burst" in w and "left out of the analysis" in w for w in result.warnings)
         assert not any("white noise" in w for w in result.warnings)
         assert next(e for e in result.evidence if e.family == "outer").prominence_db > 10.0
     assert auto.shaft_hz == pytest.approx(1797.0 / 60.0, rel=0.01)

@@ -4,7 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from ballpass.diagnose.spikes import GATE_S, PEAK_QUANTILE, SPIKE_SIGMA, isolated_spikes
+from ballpass.diagnose.spikes import (
+    GATE_S,
+    PEAK_QUANTILE,
+    SPIKE_SIGMA,
+    isolated_spikes,
+    recurs,
+    spikes_left_out,
+)
 
 FS = 12000.0
 
@@ -42,3 +49,29 @@ def test_impacts_recurring_in_many_milliseconds_are_the_recordings_own_not_spike
     x[[5000, 70_001]] = [200.0, -180.0]     # over PEAK_MARGIN (4) x the impacts' 40
     spikes = isolated_spikes(x, FS)
     assert spikes.count == 2 and 190 < spikes.peak_sigma < 210
+
+
+def test_events_that_keep_phase_with_a_machine_frequency_recur_and_random_ones_do_not():
+    rng = np.random.default_rng(3)
+    assert not recurs(np.sort(rng.uniform(0, 10, 50)), [5.0, 17.9, 27.1, 23.5], 10.0)
+    period = 1 / 17.9 / 1.02                       # 2 % slip, 1 % jitter: a fault's impacts
+    times = np.arange(0.05, 10, period)
+    times += 0.01 * period * rng.standard_normal(times.size)
+    assert recurs(times[::7], [5.0, 17.9], 10.0)    # only every seventh stands out: still its comb
+    assert not recurs(times[:2], [17.9], 10.0)
+
+
+def test_a_knock_once_a_turn_is_the_machines_not_a_spike_to_leave_out():
+    """Strong knocks once a turn of a 300 rpm shaft (5 a second, in 0.5 % of the milliseconds)
+    stand out as spikes do, but keep phase with the shaft: they are left in (the looseness and
+    impulsiveness checks speak for them); the same knocks at random times are left out."""
+    rng = np.random.default_rng(4)
+    x = rng.standard_normal(120_000)
+    periodic, random = x.copy(), x.copy()
+    periodic[np.arange(600, x.size, round(FS / 5.0))] += 80.0
+    random[np.sort(rng.choice(x.size, 50, replace=False))] += 80.0
+    machine_hz = [5.0, 2.0, 17.9, 27.1, 11.8, 23.5]
+    assert isolated_spikes(periodic, FS) is not None
+    assert spikes_left_out(periodic, FS, machine_hz)[1] is None
+    cleaned, spikes = spikes_left_out(random, FS, machine_hz)
+    assert spikes.count == 50 and np.abs(cleaned).max() < SPIKE_SIGMA
