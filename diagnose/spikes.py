@@ -11,7 +11,7 @@ the spikes themselves barely move) and far above the peaks of its own impacts (a
 impacts recur, so they set the high quantile of the recording's millisecond peaks; a few
 spikes do not) and keeping no phase with the machine's frequencies (a slow fault's strongest
 impacts stand out so too, but recur at its rate). They are left out of the analysis, a
-millisecond either side zeroed (:func:`spikes_left_out`), and a warning names them. Knocks
+millisecond either side bridged by a straight line (:func:`spikes_left_out`), and a warning names them. Knocks
 that recur (a few a second, each ringing a few milliseconds) set that quantile as a fault's
 impacts do and are not left out;
 a "healthy" call is read again without every loud event (:func:`loud_events`), and is doubted
@@ -62,8 +62,16 @@ class Spikes(NamedTuple):
     gate: np.ndarray
 
     def removed_from(self, signal: np.ndarray) -> np.ndarray:
-        """``signal`` (the one they were found in) about its median, zero in the gates."""
-        return np.where(self.gate, 0.0, signal - np.median(signal))
+        """``signal`` (the one they were found in) bridged straight across each gate, from the
+        last sample before it to the first after: zeroed instead, a gate under a strong shaft
+        line would leave two steps as large as the line, new impulses in the envelope."""
+        x = np.asarray(signal, dtype=np.float64)
+        kept = np.flatnonzero(~self.gate)
+        if kept.size == 0:
+            return np.zeros_like(x)
+        out = x.copy()
+        out[self.gate] = np.interp(np.flatnonzero(self.gate), kept, x[kept])
+        return out
 
     def times_s(self, fs_hz: float) -> np.ndarray:
         """The middle of each gated stretch (s): one per spike, or per cluster of spike samples."""
@@ -75,7 +83,7 @@ class Spikes(NamedTuple):
         """One sentence naming the spikes left out."""
         return (f"{self.count} isolated spike sample(s), up to {self.peak_sigma:.0f} times the recording's "
                 "typical level and far above its own impacts, were left out of the analysis "
-                f"({GATE_S * 1e3:g} ms either side zeroed): electrical spikes or knocks that would bury "
+                f"({GATE_S * 1e3:g} ms either side bridged): electrical spikes or knocks that would bury "
                 "the fault lines; check the sensor's cable and grounding")
 
 

@@ -35,8 +35,22 @@ def test_spikes_are_counted_sized_and_gated_either_side():
     assert spikes.gate[1000 - half:1000 + half + 1].all() and not spikes.gate[1000 - half - 1]
     assert spikes.gate.sum() == 2 * (2 * half + 1) + 3 + (half + 1)    # the overlapping gates merge
     cleaned = spikes.removed_from(x)
-    assert np.abs(cleaned).max() < SPIKE_SIGMA and (cleaned[spikes.gate] == 0).all()
-    assert np.array_equal(cleaned[~spikes.gate], (x - np.median(x))[~spikes.gate])
+    assert np.abs(cleaned).max() < SPIKE_SIGMA and np.array_equal(cleaned[~spikes.gate], x[~spikes.gate])
+    before, after = 1000 - half - 1, 1000 + half + 1        # bridged straight between its edges
+    assert np.allclose(cleaned[before:after + 1], np.linspace(x[before], x[after], after - before + 1))
+
+
+def test_a_gate_under_a_strong_shaft_line_leaves_no_step():
+    """A spike on a 1x line 30 times the noise: zeroed, its gate left two steps of the line's
+    size; bridged, the record without the spike is back within the noise."""
+    rng = np.random.default_rng(5)
+    t = np.arange(120_000) / FS
+    clean = 30.0 * np.sin(2 * np.pi * 29.95 * t + 0.4) + rng.standard_normal(t.size)
+    spiky = clean.copy()
+    spiky[61_234] += 500.0
+    spikes = isolated_spikes(spiky, FS)
+    assert spikes is not None and spikes.count == 1
+    assert np.abs(spikes.removed_from(spiky) - clean).max() < 5.0
 
 
 def test_impacts_recurring_in_many_milliseconds_are_the_recordings_own_not_spikes():
