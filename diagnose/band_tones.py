@@ -25,6 +25,8 @@ import scipy.fft as sfft
 from numpy.typing import NDArray
 from scipy.optimize import minimize_scalar
 
+from .runs import true_runs
+
 TONE_DB = 20.0
 """A dominant tone stands this many dB over the median power of the block about it."""
 DOMINANT_SHARE = 0.1
@@ -72,7 +74,8 @@ def dominant_tones(signal: NDArray[np.float64], fs_hz: float, band_hz: tuple[flo
     floor = np.repeat([np.median(band[e:e + block]) for e in edges], block)[: band.size]
     above = band >= 10 ** (TONE_DB / 10) * floor
     tones = []
-    for start, end in _runs(above):
+    starts, ends = true_runs(above)
+    for start, end in zip(starts.tolist(), ends.tolist(), strict=True):
         share = float(band[start:end].sum()) / total
         peak = start + int(np.argmax(band[start:end]))
         if share >= DOMINANT_SHARE and not (comb_hz and _on_comb(band, peak, comb_hz / df)):
@@ -110,8 +113,3 @@ def _on_comb(power: NDArray[np.float64], peak: int, spacing_bins: float) -> bool
             return True
     return False
 
-
-def _runs(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
-    """``[start, end)`` of each run of True in ``mask``."""
-    change = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(np.int8), [0]])))
-    return list(zip(change[::2].tolist(), change[1::2].tolist(), strict=True))

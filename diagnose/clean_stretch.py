@@ -21,6 +21,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..errors import InputError
+from .runs import true_runs
 
 BLOCK_REVS = 3.0
 """Shaft turns per block."""
@@ -119,5 +120,5 @@ def _what(level_db: np.ndarray) -> str:
 
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     """The (start, stop) block indices of every run of True in ``mask``."""
-    edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(np.int8), [0]])))
-    return list(zip(edges[::2].tolist(), edges[1::2].tolist(), strict=True))
+    starts, stops = true_runs(mask)
+    return list(zip(starts.tolist(), stops.tolist(), strict=True))

@@ -172,8 +172,7 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
         if spoiled.stretches:                      # the estimate was made through them: again
             speed = resolve_speed(signal, fs_hz, rpm, speed_source, speed_range_hz, geometry)
     warnings += [spoiled.warning] if spoiled.warning else []
-    machine_hz = list(fault_orders(geometry).in_hz(speed.shaft_hz).values())
-    signal, spikes = spikes_left_out(signal, fs_hz, machine_hz)
+    signal, spikes = spikes_left_out(signal, fs_hz, geometry, speed.shaft_hz)
     warnings += [spikes.warning] if spikes else []
     tracking_note = None
     if follow_speed and speed_range_hz is None:
@@ -310,8 +309,7 @@ def _weighed_against_baseline(verdict: str, baseline: np.ndarray, base_fs_hz: fl
     warnings = [f"the baseline: {w}" for w in check_signal(baseline, base_fs_hz, min_duration_s=shortest_s)]
     baseline, base_spoiled = _spoiled_left_out(baseline, base_fs_hz, shaft_hz * 60.0, shortest_s)
     notes = [f"the baseline: {base_spoiled.warning}"] if base_spoiled.warning else []
-    baseline, base_spikes = spikes_left_out(baseline, base_fs_hz,
-                                            list(fault_orders(reading.geometry).in_hz(shaft_hz).values()))
+    baseline, base_spikes = spikes_left_out(baseline, base_fs_hz, reading.geometry, shaft_hz)
     notes += [f"the baseline: {base_spikes.warning}"] if base_spikes else []
     if track_speed:
         baseline, base_note = follow_baseline_speed(baseline, base_fs_hz, shaft_hz)

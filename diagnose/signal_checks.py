@@ -15,6 +15,7 @@ from numpy.typing import ArrayLike
 from scipy.signal import spectrogram
 
 from ..errors import InputError
+from .runs import true_runs
 
 CLIP_MIN_SAMPLES = 10
 """Samples piled up on an extreme value before clipping is suspected."""
@@ -160,9 +161,8 @@ def _held_stretches(x: np.ndarray, fs_hz: float) -> str:
     spread = 1.4826 * float(np.median(np.abs(sample - np.median(sample))))
     if not spread >= HELD_MIN_CODES * step:
         return ""
-    same = np.concatenate([[False], x[1:] == x[:-1], [False]])
-    edges = np.flatnonzero(np.diff(same.astype(np.int8)))
-    starts, stops = edges[::2], edges[1::2] + 1        # the run's first sample and one past its last
+    starts, stops = true_runs(x[1:] == x[:-1])     # runs of samples equal to the one before
+    stops = stops + 1                               # the run's first sample and one past its last
     long = (stops - starts) >= min_run
     if not long.any():
         return ""

@@ -11,11 +11,10 @@ the spikes themselves barely move) and far above the peaks of its own impacts (a
 impacts recur, so they set the high quantile of the recording's millisecond peaks; a few
 spikes do not) and keeping no phase with the machine's frequencies (a slow fault's strongest
 impacts stand out so too, but recur at its rate). They are left out of the analysis, a
-millisecond either side bridged by a straight line (:func:`spikes_left_out`), and a warning names them. Knocks
-that recur (a few a second, each ringing a few milliseconds) set that quantile as a fault's
-impacts do and are not left out;
-a "healthy" call is read again without every loud event (:func:`loud_events`), and is doubted
-when fault lines then stand out.
+millisecond either side bridged by a straight line (:func:`spikes_left_out`), and a warning
+names them. Knocks that recur (a few a second, each ringing a few milliseconds) set that
+quantile as a fault's impacts do and are not left out; a "healthy" call is read again without
+every loud event (:func:`loud_events`), and is doubted when fault lines then stand out.
 """
 
 from __future__ import annotations
@@ -24,6 +23,10 @@ from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
+
+from ..simulate.geometry import BearingGeometry
+from ..simulate.kinematics import fault_orders
+from .runs import true_runs
 
 SPIKE_SIGMA = 10.0
 """A sample this many robust standard deviations (1.4826 x the median absolute deviation) from
@@ -75,8 +78,8 @@ class Spikes(NamedTuple):
 
     def times_s(self, fs_hz: float) -> np.ndarray:
         """The middle of each gated stretch (s): one per spike, or per cluster of spike samples."""
-        edges = np.flatnonzero(np.diff(np.concatenate([[0], self.gate.astype(np.int8), [0]])))
-        return (edges[::2] + edges[1::2] - 1) / 2.0 / fs_hz
+        starts, stops = true_runs(self.gate)
+        return (starts + stops - 1) / 2.0 / fs_hz
 
     @property
     def warning(self) -> str:
@@ -87,14 +90,17 @@ class Spikes(NamedTuple):
                 "the fault lines; check the sensor's cable and grounding")
 
 
-def spikes_left_out(signal: np.ndarray, fs_hz: float,
-                    machine_hz: Sequence[float]) -> tuple[np.ndarray, Spikes | None]:
+def spikes_left_out(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
+                    shaft_hz: float) -> tuple[np.ndarray, Spikes | None]:
     """``signal`` (at ``fs_hz``, Hz) with its isolated spikes gated out (:meth:`Spikes.removed_from`),
-    and the spikes; None, and ``signal`` as it is, when there is none, or when they recur on one
-    of the ``machine_hz`` (Hz: the shaft, cage and fault frequencies): then they are the
-    machine's, a slow fault's strongest impacts or a knock once a turn, not accidents."""
+    and the spikes; None, and ``signal`` as it is, when there is none, or when they recur on the
+    shaft, cage or a fault frequency of ``geometry`` turning at ``shaft_hz`` (Hz): then they are
+    the machine's, a slow fault's strongest impacts or a knock once a turn, not accidents."""
     spikes = isolated_spikes(signal, fs_hz)
-    if spikes is None or recurs(spikes.times_s(fs_hz), machine_hz, len(signal) / fs_hz):
+    if spikes is None:
+        return signal, None
+    machine_hz = list(fault_orders(geometry).in_hz(shaft_hz).values())
+    if recurs(spikes.times_s(fs_hz), machine_hz, len(signal) / fs_hz):
         return signal, None
     return spikes.removed_from(signal), spikes
 

@@ -12,6 +12,7 @@ from ballpass.diagnose.spikes import (
     recurs,
     spikes_left_out,
 )
+from ballpass.simulate.catalogue import CATALOGUE
 
 FS = 12000.0
 
@@ -84,8 +85,8 @@ def test_a_knock_once_a_turn_is_the_machines_not_a_spike_to_leave_out():
     periodic, random = x.copy(), x.copy()
     periodic[np.arange(600, x.size, round(FS / 5.0))] += 80.0
     random[np.sort(rng.choice(x.size, 50, replace=False))] += 80.0
-    machine_hz = [5.0, 2.0, 17.9, 27.1, 11.8, 23.5]
+    geometry, shaft_hz = CATALOGUE["6205"], 5.0
     assert isolated_spikes(periodic, FS) is not None
-    assert spikes_left_out(periodic, FS, machine_hz)[1] is None
-    cleaned, spikes = spikes_left_out(random, FS, machine_hz)
+    assert spikes_left_out(periodic, FS, geometry, shaft_hz)[1] is None
+    cleaned, spikes = spikes_left_out(random, FS, geometry, shaft_hz)
     assert spikes.count == 50 and np.abs(cleaned).max() < SPIKE_SIGMA
