@@ -69,21 +69,26 @@ def _clip(x: np.ndarray, share: float = 0.3) -> np.ndarray:
     return np.clip(x, -level, level)
 
 
-def _spikes(x: np.ndarray, rate_hz: float, level: float, seed: int) -> np.ndarray:
+def _random_impulses(n: int, rate_hz: float, amplitude: float, seed: int) -> np.ndarray:
+    """``n`` samples of zeros but for one-sample impulses of +-``amplitude`` at ``rate_hz``
+    random times (at least one)."""
     rng = np.random.default_rng(seed)
-    at = rng.choice(len(x), max(1, round(rate_hz * len(x) / FS_HZ)), replace=False)
-    y = x.copy()
-    y[at] += level * x.std() * rng.choice([-1.0, 1.0], len(at))
-    return y
+    at = rng.choice(n, max(1, round(rate_hz * n / FS_HZ)), replace=False)
+    impulses = np.zeros(n)
+    impulses[at] = amplitude * rng.choice([-1.0, 1.0], len(at))
+    return impulses
+
+
+def _spikes(x: np.ndarray, rate_hz: float, level: float, seed: int) -> np.ndarray:
+    """``x`` with one-sample spikes at random times, ``level`` x its rms."""
+    return x + _random_impulses(len(x), rate_hz, level * x.std(), seed)
 
 
 def _knocks(x: np.ndarray, rate_hz: float, level: float, seed: int, ring_hz: float = 3000.0) -> np.ndarray:
     """``x`` with knocks at random times: a ring at ``ring_hz`` damped 5 %, peak ``level`` x rms."""
     t = np.arange(round(0.01 * FS_HZ)) / FS_HZ
     ring = np.exp(-0.05 * 2 * np.pi * ring_hz * t) * np.sin(2 * np.pi * ring_hz * t)
-    impulses, rng = np.zeros_like(x), np.random.default_rng(seed)
-    at = rng.choice(len(x), max(1, round(rate_hz * len(x) / FS_HZ)), replace=False)
-    impulses[at] = level * x.std() / np.abs(ring).max() * rng.choice([-1.0, 1.0], len(at))
+    impulses = _random_impulses(len(x), rate_hz, level * x.std() / np.abs(ring).max(), seed)
     return x + np.convolve(impulses, ring)[:len(x)]
 
 
