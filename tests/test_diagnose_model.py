@@ -737,14 +737,14 @@ def test_an_outer_or_ball_call_says_when_the_two_families_share_their_lines():
                for fault in ("outer", "ball"))
 
 
-def _with_spikes(signal: np.ndarray, fs: float, rate_hz: float, level: float, seed: int) -> np.ndarray:
-    """``signal`` with one-sample spikes (``level`` times its standard deviation, either sign) at
-    ``rate_hz`` random times: electrical interference."""
+def _random_impulses(n: int, fs: float, rate_hz: float, amplitude: float, seed: int) -> np.ndarray:
+    """``n`` samples (at ``fs`` Hz) of zeros but for one-sample impulses of +-``amplitude`` at
+    ``rate_hz`` random times: electrical spikes, or the strikes of knocks."""
     rng = np.random.default_rng(seed)
-    at = rng.choice(len(signal), round(rate_hz * len(signal) / fs), replace=False)
-    spiky = signal.copy()
-    spiky[at] += level * signal.std() * rng.choice([-1.0, 1.0], len(at))
-    return spiky
+    at = rng.choice(n, round(rate_hz * n / fs), replace=False)
+    impulses = np.zeros(n)
+    impulses[at] = amplitude * rng.choice([-1.0, 1.0], len(at))
+    return impulses
 
 
 def test_spikes_that_would_bury_a_faults_lines_are_left_out(tmp_path):
@@ -759,7 +759,8 @@ def test_spikes_that_would_bury_a_faults_lines_are_left_out(tmp_path):
     signal, fs, geometry, model = np.load(path), 12000.0, bearing_by_name("6205"), load_default_model()
     clean = diagnose_signal(signal, fs, geometry, model, rpm=1797.0)
     assert clean.verdict == "inner" and not any("spike" in w for w in clean.warnings)
-    result = diagnose_signal(_with_spikes(signal, fs, 5.0, 50.0, seed=1), fs, geometry, model, rpm=1797.0)
+    spiky = signal + _random_impulses(len(signal), fs, 5.0, 50.0 * signal.std(), seed=1)
+    result = diagnose_signal(spiky, fs, geometry, model, rpm=1797.0)
     assert result.verdict == "inner", result.to_text()
     assert any("20 isolated spike sample(s)" in w and "left out" in w for w in result.warnings), \
         result.warnings
@@ -779,12 +780,9 @@ def test_knocks_that_bury_a_faults_lines_leave_no_sound_machine():
         pytest.skip("shared real recordings not available")
     signal = pd.read_csv(path).iloc[:, 0].to_numpy(dtype=float)
     fs, geometry, model = 12000.0, bearing_by_name("6205"), load_default_model()
-    rng = np.random.default_rng(1)
     t = np.arange(round(0.01 * fs)) / fs
     ring = np.exp(-0.05 * 2 * np.pi * 3000.0 * t) * np.cos(2 * np.pi * 3000.0 * t)
-    impulses = np.zeros_like(signal)
-    at = rng.choice(len(signal), round(5 * len(signal) / fs), replace=False)
-    impulses[at] = 100.0 * signal.std() * rng.choice([-1.0, 1.0], len(at))
+    impulses = _random_impulses(len(signal), fs, 5.0, 100.0 * signal.std(), seed=1)
     result = diagnose_signal(signal + np.convolve(impulses, ring)[:len(signal)], fs, geometry, model,
                              rpm=1796.0)
     assert result.verdict == UNCERTAIN and result.fault_type == "healthy", result.to_text()
