@@ -7,7 +7,9 @@ Three engines solve the same equations (:mod:`ballpass.simulate.dynamics`):
 - ``"solve_ivp"``: scipy's adaptive LSODA, record by record (the reference for checking).
 
 Every engine runs at ``steps_per_sample * fs_hz`` internally and the acceleration is brought to
-``fs_hz`` with an anti-alias polyphase filter (``scipy.signal.resample_poly``).
+``fs_hz`` with an anti-alias polyphase filter (``scipy.signal.resample_poly``). By default the
+step is at most :data:`MAX_STEP_S` whatever the output rate, so that a record does not depend on
+the rate it is written at.
 """
 
 from __future__ import annotations
@@ -29,6 +31,8 @@ Engine = Literal["auto", "numba", "numpy", "solve_ivp"]
 DEFAULT_FS_HZ = 9000.0
 DEFAULT_TRANSIENT_S = 0.2
 DEFAULT_STEPS_PER_SAMPLE = 4
+MAX_STEP_S = 1.0 / (DEFAULT_STEPS_PER_SAMPLE * DEFAULT_FS_HZ)
+"""Largest default integration step, s (27.8 us: the step checked against LSODA at 9 kHz)."""
 _MARGIN_SAMPLES = 32  # output samples simulated on each side so the decimator has no edge
 
 
@@ -129,12 +133,18 @@ def resolve_engine(engine: Engine) -> str:
     return engine
 
 
+def steps_per_sample_for(fs_hz: float, at_least: int = DEFAULT_STEPS_PER_SAMPLE) -> int:
+    """Fewest integration steps per output sample (at least ``at_least``) that keep the step at
+    or under :data:`MAX_STEP_S` at an output rate of ``fs_hz`` (Hz)."""
+    return max(at_least, math.ceil(1.0 / (fs_hz * MAX_STEP_S) - 1e-9))
+
+
 def simulate(
     cases: Sequence[BearingCase] | BearingCase,
     fs_hz: float = DEFAULT_FS_HZ,
     duration_s: float = 1.0,
     transient_s: float = DEFAULT_TRANSIENT_S,
-    steps_per_sample: int = DEFAULT_STEPS_PER_SAMPLE,
+    steps_per_sample: int | None = None,
     engine: Engine = "auto",
     rtol: float = 1e-6,
     atol: float = 1e-12,
@@ -152,8 +162,9 @@ def simulate(
         Length of each record after the transient, s.
     transient_s : float
         Start-up time discarded, s (the rotor settles from the paper's initial state).
-    steps_per_sample : int
-        Integration steps per output sample (4 at 9 kHz is a 27.8 us step).
+    steps_per_sample : int, optional
+        Integration steps per output sample; by default :func:`steps_per_sample_for` ``fs_hz``
+        (4 at 9 kHz and above, more below so that the step stays at most 27.8 us).
     engine : {"auto", "numba", "numpy", "solve_ivp"}
     rtol, atol, max_step_s : float
         Tolerances (relative; absolute in m and m/s) and largest step (s) of ``solve_ivp``.
@@ -166,12 +177,15 @@ def simulate(
     """
     if isinstance(cases, BearingCase):
         cases = [cases]
-    if not (0 < fs_hz < math.inf and 0 < duration_s < math.inf and 0 <= transient_s < math.inf
-            and steps_per_sample >= 1):
+    if not (0 < fs_hz < math.inf and 0 < duration_s < math.inf and 0 <= transient_s < math.inf):
         raise InputError("sampling rate and duration must be positive numbers, the transient a "
                          "non-negative one")
     if round(duration_s * fs_hz) < 2:
         raise InputError(f"{duration_s:g} s at {fs_hz:g} Hz is less than two samples")
+    if steps_per_sample is None:
+        steps_per_sample = steps_per_sample_for(fs_hz)
+    if steps_per_sample < 1:
+        raise InputError(f"steps per sample must be at least 1, not {steps_per_sample}")
     engine = resolve_engine(engine)
     internal_fs = fs_hz * steps_per_sample
     dt = 1.0 / internal_fs

@@ -55,7 +55,7 @@ from .dynamics import (
 )
 from .geometry import BearingGeometry
 from .impulse_model import record_excitation
-from .integrator import DEFAULT_TRANSIENT_S, Engine, simulate
+from .integrator import DEFAULT_TRANSIENT_S, Engine, simulate, steps_per_sample_for
 from .kinematics import fault_frequencies
 from .noise import noise_at_snr
 from .resonance import Resonance, decimate, oversampling_factor, structural_ringing
@@ -423,7 +423,10 @@ def synthesize(specs: RecordSpec | Sequence[RecordSpec], fs_hz: float, duration_
                          f"{MAX_RESONANCE_RATIO * fs_hz:g} Hz")
     groups: dict[tuple[str, int], list[int]] = defaultdict(list)
     for i, spec in enumerate(specs):
-        groups[(spec.model, oversampling_factor(spec.resonances, fs_hz))].append(i)
+        factor = oversampling_factor(spec.resonances, fs_hz)
+        if spec.model == "2dof":
+            factor = steps_per_sample_for(fs_hz, at_least=factor)
+        groups[(spec.model, factor)].append(i)
     out = np.empty((len(specs), n))
     for (model, factor), members in groups.items():
         for start in range(0, len(members), CHUNK_RECORDS):

@@ -13,6 +13,7 @@ import sys
 
 import numpy as np
 import pytest
+from scipy.signal import resample_poly
 
 from ballpass.errors import InputError
 from ballpass.simulate import BearingCase, Defect, _kernel, bearing_by_name, fault_frequencies, simulate
@@ -184,6 +185,24 @@ def test_simulation_layout_and_sampling():
     # One case or a list of one: the same record.
     single = simulate(cases[0], fs_hz=12000.0, duration_s=0.1, transient_s=0.05, steps_per_sample=3)
     np.testing.assert_array_equal(single.acceleration_m_s2[0], sim.acceleration_m_s2[0])
+
+
+def test_a_record_does_not_depend_on_the_rate_it_is_written_at():
+    """A sound bearing written at 2 kHz against the same record at 18 kHz taken down to 2 kHz:
+    the default step stays at most 27.8 us at any output rate, so the vibration agrees to 2 %
+    of its swing and the acceleration rms to 1 % (four steps a sample at 2 kHz, a 125 us step,
+    were 6.4 % and 4.6 % off; 1.0 % and 0.35 % now)."""
+    cases = [BearingCase(bearing_by_name("6205"), 30.0, 500.0)]
+    kw = dict(duration_s=0.5, transient_s=0.2)
+    slow = simulate(cases, fs_hz=2000.0, **kw)
+    fast = simulate(cases, fs_hz=18000.0, **kw)
+    assert slow.internal_fs_hz >= 36000.0
+    vibration = slow.displacement_m - slow.displacement_m.mean()
+    reference = fast.displacement_m[:, ::9] - fast.displacement_m.mean()
+    assert np.abs(vibration - reference).max() < 0.02 * np.ptp(reference)
+    acc_rms = np.sqrt(np.mean(slow.acceleration_m_s2**2))
+    reference_rms = np.sqrt(np.mean(resample_poly(fast.acceleration_m_s2, 1, 9, axis=1)**2))
+    assert acc_rms == pytest.approx(reference_rms, rel=0.01)
 
 
 def test_records_are_independent_of_their_batch():
