@@ -14,8 +14,6 @@ import math
 
 import numpy as np
 
-from .dynamics import BALL_DEFECT, INNER_DEFECT, NO_DEFECT, OUTER_DEFECT, catmull_rom, kinematic_time
-
 try:
     import numba
     from numba import prange
@@ -27,6 +25,26 @@ except ImportError:  # pragma: no cover - exercised only where numba is missing
     NUMBA_AVAILABLE = False
 
 TWO_PI = 2.0 * math.pi
+NO_DEFECT, OUTER_DEFECT, INNER_DEFECT, BALL_DEFECT = 0, 1, 2, 3
+"""Integer codes of the defect locations in packed parameters."""
+
+
+def kinematic_time(t, depth, modulation_rad_s):
+    """Time a shaft at the nominal speed needs to turn as far as the fluctuating one, s.
+
+    ``tau(t) = t + a (1 - cos(w_m t)) / w_m`` for a shaft speed ``omega (1 + a sin(w_m t))``;
+    exactly ``t`` when ``a = 0``. Plain arithmetic, so it serves scalars, arrays and the
+    compiled kernel alike.
+    """
+    return t + depth * (1.0 - np.cos(modulation_rad_s * t)) / modulation_rad_s
+
+
+def catmull_rom(p0, p1, p2, p3, f):
+    """Catmull-Rom cubic through ``p1`` (``f = 0``) and ``p2`` (``f = 1``), with neighbours
+    ``p0`` and ``p3`` setting the slopes (plain arithmetic: scalars, arrays, compiled kernel).
+    """
+    return 0.5 * (2.0 * p1 + f * ((p2 - p0) + f * ((2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3)
+                                                  + f * (3.0 * (p1 - p2) + p3 - p0))))
 
 
 def _relief(code, width, depth, defect_angle, shaft, spin_per_cage, phase, ball_angle, j, tau):
@@ -59,7 +77,7 @@ def _contact_force(t, x, y, rec, knots):
      speed_depth, speed_mod, jitter_dt, cos_step, sin_step) = rec
     tau = t
     if speed_depth != 0.0:
-        tau = kinematic_time(t, speed_depth, speed_mod)
+        tau = _kinematic_time(t, speed_depth, speed_mod)
     base = cage * tau + phase
     jitter = jitter_dt > 0.0
     i = 1
@@ -75,7 +93,7 @@ def _contact_force(t, x, y, rec, knots):
     for j in range(z):
         angle = base + TWO_PI * j / z
         if jitter:
-            angle += catmull_rom(knots[j, i - 1], knots[j, i], knots[j, i + 1], knots[j, i + 2], f)
+            angle += _catmull_rom(knots[j, i - 1], knots[j, i], knots[j, i + 1], knots[j, i + 2], f)
             c = math.cos(angle)
             s = math.sin(angle)
         delta = x * c + y * s - clearance
@@ -100,7 +118,7 @@ def _applied_force(t, drive):
         return load, 0.0
     tau = t
     if speed_depth != 0.0:
-        tau = kinematic_time(t, speed_depth, speed_mod)
+        tau = _kinematic_time(t, speed_depth, speed_mod)
     angle = shaft * tau + unbalance_phase
     return load + unbalance * math.cos(angle), unbalance * math.sin(angle)
 
@@ -166,13 +184,12 @@ def _integrate(p, knots, state0, dt, n_skip, n_keep, acc_out, disp_out, force_ou
 # it from numba's cache, so a jittered record's bytes changed after the first run. Strict IEEE
 # arithmetic gives every copy the same result (about 10 % slower). Only the kernel is cached:
 # numba's cache key leaves compile flags out, and a helper's entry is filed under the module that
-# defines it (dynamics.py), which would serve a stale compilation when only this file changes.
-# The cached kernel holds what it calls from dynamics.py (catmull_rom, kinematic_time, the defect
-# codes), and numba renews it only when this file changes: after editing those alone, delete
-# simulate/__pycache__/_kernel._integrate-*.nb[ci] (an installed release has every file new).
+# defines it, which would serve a stale compilation when only this file changes. Numba renews
+# the cached kernel only when this file changes, so everything it embeds is defined here (the
+# defect codes and the plain-arithmetic helpers too, which dynamics.py takes from here).
 if NUMBA_AVAILABLE:
-    kinematic_time = numba.njit(kinematic_time)
-    catmull_rom = numba.njit(catmull_rom)
+    _kinematic_time = numba.njit(kinematic_time)
+    _catmull_rom = numba.njit(catmull_rom)
     _relief = numba.njit(_relief)
     _contact_force = numba.njit(_contact_force)
     _applied_force = numba.njit(_applied_force)

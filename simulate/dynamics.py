@@ -54,14 +54,13 @@ import numpy as np
 from scipy.signal import lfilter
 
 from ..errors import InputError
+from ._kernel import BALL_DEFECT, INNER_DEFECT, NO_DEFECT, OUTER_DEFECT, catmull_rom, kinematic_time
 from .geometry import BearingGeometry
 from .hertz import BALL_EXPONENT, load_deflection_constant
 from .kinematics import fault_orders
 
 DefectLocation = Literal["none", "outer", "inner", "ball"]
 DepthModel = Literal["paper", "geometric"]
-NO_DEFECT, OUTER_DEFECT, INNER_DEFECT, BALL_DEFECT = 0, 1, 2, 3
-"""Integer codes of the defect locations in packed parameters (the compiled kernel reads them)."""
 DEFECT_CODES: dict[str, int] = {"none": NO_DEFECT, "outer": OUTER_DEFECT, "inner": INNER_DEFECT,
                                 "ball": BALL_DEFECT}
 
@@ -373,24 +372,6 @@ def _stack_jitter(cases: Sequence[BearingCase], horizon_s: float) -> tuple[np.nd
             stacked[r, :knots.shape[0]] = np.pad(knots, ((0, 0), (0, n_knots - knots.shape[1])),
                                                  mode="edge")
     return spacing, stacked
-
-
-def kinematic_time(t, depth, modulation_rad_s):
-    """Time a shaft at the nominal speed needs to turn as far as the fluctuating one, s.
-
-    ``tau(t) = t + a (1 - cos(w_m t)) / w_m`` for a shaft speed ``omega (1 + a sin(w_m t))``;
-    exactly ``t`` when ``a = 0``. Plain arithmetic, so it serves scalars, arrays and the
-    compiled kernel alike.
-    """
-    return t + depth * (1.0 - np.cos(modulation_rad_s * t)) / modulation_rad_s
-
-
-def catmull_rom(p0, p1, p2, p3, f):
-    """Catmull-Rom cubic through ``p1`` (``f = 0``) and ``p2`` (``f = 1``), with neighbours
-    ``p0`` and ``p3`` setting the slopes (plain arithmetic: scalars, arrays, compiled kernel).
-    """
-    return 0.5 * (2.0 * p1 + f * ((p2 - p0) + f * ((2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3)
-                                                  + f * (3.0 * (p1 - p2) + p3 - p0))))
 
 
 def ball_jitter_rad(p: PackedCases, t: float | np.ndarray) -> np.ndarray:

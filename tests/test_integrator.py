@@ -251,6 +251,17 @@ def test_jittered_records_do_not_depend_on_how_the_kernel_was_loaded():
     assert cached[1] == first[1]
 
 
+@needs_numba
+def test_the_cached_kernel_embeds_only_code_from_its_own_file():
+    """Numba renews its cached kernel only when _kernel.py changes, so every compiled function
+    the kernel calls must be written there: one taken from another module would be served stale
+    after an edit of that module alone."""
+    compiled = {name: value for name, value in vars(_kernel).items() if hasattr(value, "py_func")}
+    assert {"_integrate", "_contact_force", "_kinematic_time", "_catmull_rom"} <= set(compiled)
+    assert {name: f.py_func.__module__ for name, f in compiled.items()} == dict.fromkeys(
+        compiled, _kernel.__name__)
+
+
 @pytest.mark.parametrize(
     "kwargs",
     [dict(fs_hz=0.0), dict(duration_s=-1.0), dict(transient_s=-0.1), dict(steps_per_sample=0),
