@@ -14,7 +14,8 @@ impacts stand out so too, but recur at its rate). They are left out of the analy
 millisecond either side bridged by a straight line (:func:`spikes_left_out`), and a warning
 names them. Knocks that recur (a few a second, each ringing a few milliseconds) set that
 quantile as a fault's impacts do and are not left out; a "healthy" call is read again without
-every loud event (:func:`loud_events`), and is doubted when fault lines then stand out.
+every loud event and its ring-down (:func:`loud_events`), and is doubted when fault lines then
+stand out.
 """
 
 from __future__ import annotations
@@ -51,6 +52,9 @@ RECUR_MARGIN = 6.0
 stand over the log of the frequencies tried for the spikes to recur there: random times give
 ``N R^2`` about 1 per frequency, so the best of ``M`` tried about ``ln M``, and e^-6 is the
 chance to pass it by luck."""
+RING_RMS_FACTOR = 2.0
+"""A loud event's gate runs on while the rms over :data:`GATE_S` stays this many times the
+recording's median one (Gaussian noise, over 12 samples, once in about 1e5 stretches)."""
 GATE_S = 1e-3
 """Time gated either side of a spike sample (s): an impulse's ring in a structure damped a few
 percent lasts about a millisecond at a few kHz."""
@@ -130,11 +134,34 @@ def isolated_spikes(signal: np.ndarray, fs_hz: float) -> Spikes | None:
 def loud_events(signal: np.ndarray, fs_hz: float) -> Spikes | None:
     """Every sample of ``signal`` (at ``fs_hz``, Hz) :data:`SPIKE_SIGMA` robust deviations out,
     recurring or not (a fault's strongest impacts, knocks ringing a few milliseconds), gated
-    :data:`GATE_S` either side: what a "healthy" call must survive without
+    :data:`GATE_S` either side and on through their ring-down (:func:`_through_ring_down`; left
+    in, a knock's ring kept the kurtogram on its band): what a "healthy" call must survive without
     (:func:`~ballpass.diagnose.verdict_checks.weigh_loud_events`). None when there is none, or
     when the gates cover more than :data:`MAX_GATED` of it (then they are the recording)."""
     events = _gated(signal, fs_hz, peak_margin=0.0)
-    return None if events is None or events.gate.mean() > MAX_GATED else events
+    if events is None:
+        return None
+    events = events._replace(gate=_through_ring_down(events.gate, signal, fs_hz))
+    return None if events.gate.mean() > MAX_GATED else events
+
+
+def _through_ring_down(gate: np.ndarray, signal: np.ndarray, fs_hz: float) -> np.ndarray:
+    """``gate`` widened over every run of :data:`GATE_S` stretches of ``signal`` (at ``fs_hz``,
+    Hz) whose rms stands :data:`RING_RMS_FACTOR` times over the median stretch's and that a gate
+    touches: a knock rings on long after its samples fall under :data:`SPIKE_SIGMA`."""
+    half = max(1, round(GATE_S * fs_hz))
+    n_stretches = len(signal) // half
+    if n_stretches == 0:
+        return gate
+    x = np.asarray(signal, dtype=np.float64)
+    x = x - np.median(x)
+    rms = np.sqrt(np.mean(x[:n_stretches * half].reshape(n_stretches, half) ** 2, axis=1))
+    touched = gate[:n_stretches * half].reshape(n_stretches, half).any(axis=1)
+    widened = gate.copy()
+    for start, stop in zip(*true_runs(rms > RING_RMS_FACTOR * np.median(rms)), strict=True):
+        if touched[start:stop].any():
+            widened[start * half:stop * half] = True
+    return widened
 
 
 def _gated(signal: np.ndarray, fs_hz: float, *, peak_margin: float) -> Spikes | None:

@@ -787,3 +787,23 @@ def test_knocks_that_bury_a_faults_lines_leave_no_sound_machine():
                              rpm=1796.0)
     assert result.verdict == UNCERTAIN and result.fault_type == "healthy", result.to_text()
     assert any("loud sample(s)" in r and "lines stand" in r for r in result.reasons), result.reasons
+
+
+def test_a_knocks_ring_down_is_left_out_when_a_sound_call_is_read_again(tmp_path):
+    """Five knocks a second ringing 3 kHz at 100 x the rms over a weak realistic inner-race fault
+    (15 dB under the noise): the model calls it HEALTHY (p 0.98). Read again without the knocks'
+    samples over 10 deviations alone, their rings kept the kurtogram on the knocks' band, no line
+    stood out and the call stayed HEALTHY; without the rings too, the fault's lines stand out
+    and the call is uncertain."""
+    path = tmp_path / "inner.npy"
+    assert main(["simulate", "--bearing", "6205", "--rpm", "1797", "--fault", "inner", "--size", "0.3",
+                 "--realistic", "--model", "impulse", "--snr", "-15", "--fs", "12000", "--duration", "4",
+                 "--seed", "1", "--out", str(path)]) == 0
+    signal, fs, geometry, model = np.load(path), 12000.0, bearing_by_name("6205"), load_default_model()
+    t = np.arange(round(0.01 * fs)) / fs
+    ring = np.exp(-0.05 * 2 * np.pi * 3000.0 * t) * np.cos(2 * np.pi * 3000.0 * t)
+    impulses = _random_impulses(len(signal), fs, 5.0, 100.0 * signal.std(), seed=1)
+    result = diagnose_signal(signal + np.convolve(impulses, ring)[:len(signal)], fs, geometry, model,
+                             rpm=1797.0)
+    assert result.verdict == UNCERTAIN and result.fault_type == "healthy", result.to_text()
+    assert any("loud sample(s)" in r and "inner lines stand" in r for r in result.reasons), result.reasons

@@ -9,6 +9,7 @@ from ballpass.diagnose.spikes import (
     PEAK_QUANTILE,
     SPIKE_SIGMA,
     isolated_spikes,
+    loud_events,
     recurs,
     spikes_left_out,
 )
@@ -90,3 +91,23 @@ def test_a_knock_once_a_turn_is_the_machines_not_a_spike_to_leave_out():
     assert spikes_left_out(periodic, FS, geometry, shaft_hz)[1] is None
     cleaned, spikes = spikes_left_out(random, FS, geometry, shaft_hz)
     assert spikes.count == 50 and np.abs(cleaned).max() < SPIKE_SIGMA
+
+
+def test_a_loud_events_gate_runs_through_its_ring_down_and_a_spikes_does_not():
+    """A knock 100 times the noise ringing 3 kHz (5 % damping, 1.1 ms decay) stays over the noise
+    for about 4 ms after it falls under SPIKE_SIGMA: the loud event's gate covers that ring, a
+    lone one-sample spike's stays a millisecond either side."""
+    rng = np.random.default_rng(7)
+    x = rng.standard_normal(120_000)
+    t = np.arange(round(0.02 * FS)) / FS
+    ring = 100.0 * np.exp(-0.05 * 2 * np.pi * 3000.0 * t) * np.cos(2 * np.pi * 3000.0 * t)
+    knock_at, spike_at = 30_000, 90_000
+    x[knock_at:knock_at + ring.size] += ring
+    x[spike_at] += 60.0
+    events = loud_events(x, FS)
+    half = round(GATE_S * FS)
+    over_noise = np.flatnonzero(np.abs(ring) > 3.0)     # the ring's samples over 3 noise deviations
+    assert events.gate[knock_at:knock_at + over_noise[-1]].all()
+    assert events.gate[knock_at + over_noise[-1] + 3 * half:].sum() == 2 * half + 1    # the spike's gate
+    assert events.gate[spike_at - half:spike_at + half + 1].all()
+    assert (np.abs(events.removed_from(x)) < 5.0).all()
