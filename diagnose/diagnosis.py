@@ -200,7 +200,7 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     part = signal[round(from_s * fs_hz):]
     ev, lines = (as_read if as_read is not None and from_s == 0.0        # read once already
                  else reading.evidence(part, fs_hz))
-    knocking = looseness_warning(ev)
+    knocking = looseness_warning(ev, call.fault_type)
     warnings += [knocking] if knocking else []
     fs_read = fs_hz * scale
     head = evidence_part(part, fs_read)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..fault_types import FAMILY_OF_FAULT
 from .fault_bands import LINE_FAMILIES
 from .features import EnvelopeEvidence
 from .rules import DETECT_DB
@@ -46,37 +47,52 @@ def fault_explained(ev: EnvelopeEvidence, lines_db: np.ndarray | None = None) ->
     fault whose lines sit on half orders (a BPFO of 3.5 x with 2 % slip on a 6205) makes the
     comb with its shaft sidebands and is not taken for looseness, and a knock whose half order a
     family's search window caught (the same 3.5 x) is still named."""
-    half_hz = np.asarray(HALF_ORDERS) * ev.shaft_hz
-    window_hz = 2 * ev.read_window_hz(half_hz)
-    steps = np.arange(-SIDEBAND_REACH, SIDEBAND_REACH + 1)
     lowest_db = (half_order_lines_db(ev) if lines_db is None else lines_db)[0]
     explained = np.zeros(len(HALF_ORDERS), dtype=bool)
     for family in LINE_FAMILIES:
-        if ev.harmonics_db[family][0] <= lowest_db:     # sidebands stand under their line
-            continue
-        if family == "two_bsf":      # a ball strikes both races: every BSF harmonic, cage sidebands
-            step_hz, spacing_hz = ev.found_hz[family] / 2, ev.fault_hz["ftf"]
-        else:      # the races' lines, and the cage line (a ball defect's load varies with it)
-            step_hz, spacing_hz = ev.found_hz[family], ev.shaft_hz
-        lines_hz = (step_hz * np.arange(1, 11)[:, None] + steps * spacing_hz).ravel()
-        explained |= (np.abs(half_hz[:, None] - lines_hz) <= window_hz[:, None]).any(axis=1)
+        if ev.harmonics_db[family][0] > lowest_db:     # sidebands stand under their line
+            explained |= _on_family_lines(ev, family)
     return explained
 
 
-def looseness_warning(ev: EnvelopeEvidence) -> str | None:
+def _on_family_lines(ev: EnvelopeEvidence, family: str) -> np.ndarray:
+    """Which of :data:`HALF_ORDERS` lie on ``family``'s lines or sidebands, as
+    :func:`fault_explained` reads them, whatever their level."""
+    half_hz = np.asarray(HALF_ORDERS) * ev.shaft_hz
+    window_hz = 2 * ev.read_window_hz(half_hz)
+    steps = np.arange(-SIDEBAND_REACH, SIDEBAND_REACH + 1)
+    if family == "two_bsf":      # a ball strikes both races: every BSF harmonic, cage sidebands
+        step_hz, spacing_hz = ev.found_hz[family] / 2, ev.fault_hz["ftf"]
+    else:      # the races' lines, and the cage line (a ball defect's load varies with it)
+        step_hz, spacing_hz = ev.found_hz[family], ev.shaft_hz
+    lines_hz = (step_hz * np.arange(1, 11)[:, None] + steps * spacing_hz).ravel()
+    return (np.abs(half_hz[:, None] - lines_hz) <= window_hz[:, None]).any(axis=1)
+
+
+def looseness_warning(ev: EnvelopeEvidence, called: str | None = None) -> str | None:
     """A warning naming the half-order comb where :data:`MIN_HALF_ORDERS` of its lines stand
     out, :data:`MIN_HALF_ORDERS` - 1 of them where no fault line or sideband explains them; None
-    otherwise."""
+    otherwise. Where the fault type ``called`` (``"outer"``, ...; None: none) stands out and
+    those lines lie on its sidebands, which then stand over their own line (slip and speed
+    wander smear a line in proportion to its order, a low sideband much less, and a short record
+    reads both coarsely), it says that they may be those sidebands."""
     lines_db = half_order_lines_db(ev)
     standing = lines_db >= DETECT_DB
     unexplained = standing & ~fault_explained(ev, lines_db)
     if standing.sum() < MIN_HALF_ORDERS or unexplained.sum() < MIN_HALF_ORDERS - 1:
         return None
     listed = ", ".join(f"{order:g} x {db:+.0f} dB" for order, db in zip(HALF_ORDERS, lines_db, strict=True))
-    return (f"half orders of the shaft stand out in the envelope ({listed}), which the fault lines "
-            "found and their sidebands do not explain: most often something knocks or is "
-            "modulated every second turn (mechanical looseness, a rub, a coupling), and fault "
-            "lines that fall on these orders may be its")
+    warning = (f"half orders of the shaft stand out in the envelope ({listed}), which the fault lines "
+               "found and their sidebands do not explain: most often something knocks or is "
+               "modulated every second turn (mechanical looseness, a rub, a coupling), and fault "
+               "lines that fall on these orders may be its")
+    family = FAMILY_OF_FAULT.get(called)
+    if (family and ev.clean_prominence_db[family] >= DETECT_DB
+            and _on_family_lines(ev, family)[unexplained].all()):
+        window_hz = float(ev.read_window_hz(HALF_ORDERS[0] * ev.shaft_hz))
+        warning += (f"; they also lie on the sidebands of the {called} lines, which this recording "
+                    f"reads only to +-{window_hz:.2g} Hz: a longer one may tell the two apart")
+    return warning
 
 
 def on_half_order_comb(ev: EnvelopeEvidence, family: str) -> bool:

@@ -25,6 +25,26 @@ def test_knocks_every_second_turn_are_named_with_their_half_orders():
     warning = looseness_warning(evidence(rub_level=1.0, rub_order=0.5))
     assert warning is not None and "half orders" in warning
     assert all(f"{order:g} x" in warning for order in HALF_ORDERS)
+    assert "sidebands of the" not in warning     # no fault family stands out to blur them
+
+
+def test_half_orders_on_a_strong_inner_faults_sidebands_say_they_may_be_those(tmp_path):
+    """A realistic 2 s inner-race record (6205, 1797 rpm) whose slip puts BPFI near 5.5 orders:
+    its BPFI - k x shaft sidebands sit on the half orders, read within +-1 Hz, and stand over
+    the BPFI line that slip and speed wander smear. The warning names the comb and says that
+    it may be those sidebands, which a longer recording separates."""
+    from ballpass.cli import main
+    from ballpass.diagnose.diagnosis import diagnose_signal
+    from ballpass.diagnose.model_store import load_default_model
+
+    path = tmp_path / "inner.npy"
+    assert main(["simulate", "--bearing", "6205", "--rpm", "1797", "--fault", "inner", "--size", "0.5",
+                 "--realistic", "--model", "impulse", "--fs", "12000", "--duration", "2", "--seed", "13",
+                 "--out", str(path)]) == 0
+    d = diagnose_signal(np.load(path), 12_000.0, GEOMETRY, load_default_model(), rpm=1797.0)
+    assert d.verdict == "inner", d.to_text()
+    knock = [w for w in d.warnings if "half orders" in w]
+    assert len(knock) == 1 and "sidebands of the inner lines" in knock[0], d.warnings
 
 
 @pytest.mark.parametrize("kw", [{}, {"rub_level": 1.0, "rub_order": 1.0}], ids=["sound", "knock once a turn"])
