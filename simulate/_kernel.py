@@ -187,6 +187,7 @@ def _integrate(p, knots, state0, dt, n_skip, n_keep, acc_out, disp_out, force_ou
 # defines it, which would serve a stale compilation when only this file changes. Numba renews
 # the cached kernel only when this file changes, so everything it embeds is defined here (the
 # defect codes and the plain-arithmetic helpers too, which dynamics.py takes from here).
+_kinematic_time, _catmull_rom = kinematic_time, catmull_rom     # the kernel's names, plain without numba
 if NUMBA_AVAILABLE:
     _kinematic_time = numba.njit(kinematic_time)
     _catmull_rom = numba.njit(catmull_rom)

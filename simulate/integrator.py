@@ -135,7 +135,7 @@ def resolve_engine(engine: Engine) -> str:
 
 def steps_per_sample_for(fs_hz: float, at_least: int = DEFAULT_STEPS_PER_SAMPLE) -> int:
     """Fewest integration steps per output sample (at least ``at_least``) that keep the step at
-    or under :data:`MAX_STEP_S` at an output rate of ``fs_hz`` (Hz)."""
+    or under :data:`MAX_STEP_S` (to rounding) at an output rate of ``fs_hz`` (Hz)."""
     return max(at_least, math.ceil(1.0 / (fs_hz * MAX_STEP_S) - 1e-9))
 
 
@@ -163,8 +163,8 @@ def simulate(
     transient_s : float
         Start-up time discarded, s (the rotor settles from the paper's initial state).
     steps_per_sample : int, optional
-        Integration steps per output sample; by default :func:`steps_per_sample_for` ``fs_hz``
-        (4 at 9 kHz and above, more below so that the step stays at most 27.8 us).
+        Integration steps per output sample; by default ``steps_per_sample_for(fs_hz)`` (4 at
+        9 kHz and above, more below so that the step stays at most 27.8 us).
     engine : {"auto", "numba", "numpy", "solve_ivp"}
     rtol, atol, max_step_s : float
         Tolerances (relative; absolute in m and m/s) and largest step (s) of ``solve_ivp``.
