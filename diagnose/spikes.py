@@ -54,7 +54,11 @@ stand over the log of the frequencies tried for the spikes to recur there: rando
 chance to pass it by luck."""
 RING_RMS_FACTOR = 2.0
 """A loud event's gate runs on while the rms over :data:`GATE_S` stays this many times the
-recording's median one (Gaussian noise, over 12 samples, once in about 1e5 stretches)."""
+recording's median one (Gaussian noise reaches it in about 1e-5 of the stretches at 12 kHz,
+12 samples each; 1e-4 at 9 kHz)."""
+MAX_RING_S = 0.02
+"""Longest ring-down a loud event's gate runs on for (s): the decay time (to 1/e) of a mode
+damped 1 % at 800 Hz; a level that stays up longer is a change in the recording, not a ring."""
 GATE_S = 1e-3
 """Time gated either side of a spike sample (s): an impulse's ring in a structure damped a few
 percent lasts about a millisecond at a few kHz."""
@@ -146,21 +150,26 @@ def loud_events(signal: np.ndarray, fs_hz: float) -> Spikes | None:
 
 
 def _through_ring_down(gate: np.ndarray, signal: np.ndarray, fs_hz: float) -> np.ndarray:
-    """``gate`` widened over every run of :data:`GATE_S` stretches of ``signal`` (at ``fs_hz``,
-    Hz) whose rms stands :data:`RING_RMS_FACTOR` times over the median stretch's and that a gate
-    touches: a knock rings on long after its samples fall under :data:`SPIKE_SIGMA`."""
+    """``gate`` carried on after each of its stretches over the :data:`GATE_S` stretches of
+    ``signal`` (at ``fs_hz``, Hz) whose rms stays :data:`RING_RMS_FACTOR` times over the median
+    stretch's, for at most :data:`MAX_RING_S`: a knock rings on after its samples fall under
+    :data:`SPIKE_SIGMA`. As it is where the median stretch is silent (nothing to stand over)."""
     half = max(1, round(GATE_S * fs_hz))
     n_stretches = len(signal) // half
-    if n_stretches == 0:
-        return gate
     x = np.asarray(signal, dtype=np.float64)
     x = x - np.median(x)
     rms = np.sqrt(np.mean(x[:n_stretches * half].reshape(n_stretches, half) ** 2, axis=1))
-    touched = gate[:n_stretches * half].reshape(n_stretches, half).any(axis=1)
+    if n_stretches == 0 or not np.median(rms) > 0:
+        return gate
+    ringing = rms > RING_RMS_FACTOR * np.median(rms)
+    longest = max(1, round(MAX_RING_S / GATE_S))
     widened = gate.copy()
-    for start, stop in zip(*true_runs(rms > RING_RMS_FACTOR * np.median(rms)), strict=True):
-        if touched[start:stop].any():
-            widened[start * half:stop * half] = True
+    for stop in true_runs(gate)[1]:
+        first = stop // half                     # the stretch the gate ends in
+        quiet = np.flatnonzero(~ringing[first:first + longest])
+        rung = quiet[0] if quiet.size else min(longest, n_stretches - first)
+        if rung:
+            widened[stop:(first + rung) * half] = True
     return widened
 
 

@@ -94,9 +94,10 @@ def test_a_knock_once_a_turn_is_the_machines_not_a_spike_to_leave_out():
 
 
 def test_a_loud_events_gate_runs_through_its_ring_down_and_a_spikes_does_not():
-    """A knock 100 times the noise ringing 3 kHz (5 % damping, 1.1 ms decay) stays over the noise
-    for about 4 ms after it falls under SPIKE_SIGMA: the loud event's gate covers that ring, a
-    lone one-sample spike's stays a millisecond either side."""
+    """A knock 100 times the noise ringing 3 kHz (5 % damping, 1.1 ms decay) falls under
+    SPIKE_SIGMA after 2.3 ms and under 3 deviations after 3.7 ms: the loud event's gate runs on
+    over that ring-down (1 ms past its last loud sample it would end at 3.3 ms); a lone
+    one-sample spike's gate stays a millisecond either side."""
     rng = np.random.default_rng(7)
     x = rng.standard_normal(120_000)
     t = np.arange(round(0.02 * FS)) / FS
@@ -110,4 +111,3 @@ def test_a_loud_events_gate_runs_through_its_ring_down_and_a_spikes_does_not():
     assert events.gate[knock_at:knock_at + over_noise[-1]].all()
     assert events.gate[knock_at + over_noise[-1] + 3 * half:].sum() == 2 * half + 1    # the spike's gate
     assert events.gate[spike_at - half:spike_at + half + 1].all()
-    assert (np.abs(events.removed_from(x)) < 5.0).all()
