@@ -73,9 +73,10 @@ def looseness_warning(ev: EnvelopeEvidence, called: str | None = None) -> str | 
     """A warning naming the half-order comb where :data:`MIN_HALF_ORDERS` of its lines stand
     out, :data:`MIN_HALF_ORDERS` - 1 of them where no fault line or sideband explains them; None
     otherwise. Where the fault type ``called`` (``"outer"``, ...; None: none) stands out and
-    those lines lie on its sidebands, which then stand over their own line (slip and speed
-    wander smear a line in proportion to its order, a low sideband much less, and a short record
-    reads both coarsely), it says that they may be those sidebands."""
+    those lines lie on its lines or sidebands, as :func:`fault_explained` reads them but
+    whatever their level (slip and speed wander smear a line in proportion to its order, a low
+    sideband much less, which then stands over its line; and a short record reads both
+    coarsely), it says that they may be those."""
     lines_db = half_order_lines_db(ev)
     standing = lines_db >= DETECT_DB
     unexplained = standing & ~fault_explained(ev, lines_db)
@@ -89,9 +90,10 @@ def looseness_warning(ev: EnvelopeEvidence, called: str | None = None) -> str | 
     family = FAMILY_OF_FAULT.get(called)
     if (family and ev.clean_prominence_db[family] >= DETECT_DB
             and _on_family_lines(ev, family)[unexplained].all()):
-        window_hz = float(ev.read_window_hz(HALF_ORDERS[0] * ev.shaft_hz))
-        warning += (f"; they also lie on the sidebands of the {called} lines, which this recording "
-                    f"reads only to +-{window_hz:.2g} Hz: a longer one may tell the two apart")
+        reach_hz = 2 * float(ev.read_window_hz(HALF_ORDERS[0] * ev.shaft_hz))
+        warning += (f"; yet they lie within +-{reach_hz:.2g} Hz of the {called} lines or their sidebands, "
+                    "whose level rules them out only because slip smears a line more than its low "
+                    "sidebands: they may be those, which a longer recording may tell apart")
     return warning
 
 

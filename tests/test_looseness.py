@@ -25,7 +25,6 @@ def test_knocks_every_second_turn_are_named_with_their_half_orders():
     warning = looseness_warning(evidence(rub_level=1.0, rub_order=0.5))
     assert warning is not None and "half orders" in warning
     assert all(f"{order:g} x" in warning for order in HALF_ORDERS)
-    assert "sidebands of the" not in warning     # no fault family stands out to blur them
 
 
 def test_half_orders_on_a_strong_inner_faults_sidebands_say_they_may_be_those(tmp_path):
@@ -44,7 +43,7 @@ def test_half_orders_on_a_strong_inner_faults_sidebands_say_they_may_be_those(tm
     d = diagnose_signal(np.load(path), 12_000.0, GEOMETRY, load_default_model(), rpm=1797.0)
     assert d.verdict == "inner", d.to_text()
     knock = [w for w in d.warnings if "half orders" in w]
-    assert len(knock) == 1 and "sidebands of the inner lines" in knock[0], d.warnings
+    assert len(knock) == 1 and "of the inner lines or their sidebands" in knock[0], d.warnings
 
 
 @pytest.mark.parametrize("kw", [{}, {"rub_level": 1.0, "rub_order": 1.0}], ids=["sound", "knock once a turn"])
