@@ -1,8 +1,9 @@
 """How does `diagnose` fare on damaged recordings: does it notice, doubt, or stay right?
 
 Realistic simulated records (the training ranges' nuisances, `--model impulse`; a 6205 and a
-6203 at 1797 rpm, 12 kHz, 4 s; healthy and a 0.5 mm defect of each type) are damaged the
-ways field recordings are, each record by each pathology:
+6203 at 1797 rpm, 12 kHz, 4 s; healthy and a defect of each type, 0.5 mm unless `--size-mm`
+says otherwise, with the signal-to-noise ratio drawn unless `--snr-db` gives it) are damaged
+the ways field recordings are, each record by each pathology (or those `--only` names):
 
 - dropouts: 20 ms of zeros every 0.5 s; a held sample for 10 ms every 0.3 s;
 - clipping: hard at 30 % of the peak; the same followed by an anti-alias low-pass (rounded);
@@ -17,12 +18,14 @@ right, *uncertain*, confidently wrong and refused, and the share that carries a 
 
     python bench/pathologies.py                 # 5 seeds x 2 bearings x 4 types x 12 cases
     python bench/pathologies.py --seeds 10 --jobs 2 --out rows.csv
+    python bench/pathologies.py --size-mm 0.3 --snr-db -5 -10 -15 --seeds 6 --jobs 2 \
+        --only clean "knocks 5/s x100"                     # weak faults under knocks
 """
 
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -116,16 +119,20 @@ PATHOLOGIES: dict[str, tuple[Callable[[np.ndarray, int], np.ndarray], float]] = 
 """Each pathology: the damage done to a record (given its seed), and the rate it is read at."""
 
 
-def diagnose_case(bearing: str, fault: str, seed: int) -> list[dict]:
-    """One realistic record of ``bearing`` and ``fault``, diagnosed under every pathology."""
+def diagnose_case(bearing: str, fault: str, seed: int, size_mm: float = 0.5,
+                  snr_db: float | None = None, pathologies: Sequence[str] = tuple(PATHOLOGIES)) -> list[dict]:
+    """One realistic record of ``bearing`` and ``fault`` (a defect of ``size_mm``; the fault part
+    ``snr_db`` over the noise, or drawn), diagnosed under each of ``pathologies``."""
     geometry = CATALOGUE[bearing]
-    spec = realistic_spec({"fault": fault, "geometry": geometry, "shaft_hz": RPM / 60.0,
-                           "defect_length_m": 0.0 if fault == "healthy" else 0.5e-3}, seed)
+    fixed = {"fault": fault, "geometry": geometry, "shaft_hz": RPM / 60.0,
+             "defect_length_m": 0.0 if fault == "healthy" else size_mm * 1e-3}
+    spec = realistic_spec({**fixed, **({} if snr_db is None else {"snr_db": snr_db})}, seed)
     record = synthesize([spec], FS_HZ, DURATION_S)[0]
     model = model_at(None)
     rows = []
-    for name, (damage, fs_hz) in PATHOLOGIES.items():
-        row = {"pathology": name, "bearing": bearing, "truth": fault, "seed": seed}
+    for name in pathologies:
+        damage, fs_hz = PATHOLOGIES[name]
+        row = {"pathology": name, "bearing": bearing, "truth": fault, "seed": seed, "snr_db": snr_db}
         try:
             d = diagnose_signal(damage(record, seed), fs_hz, geometry, model, rpm=RPM)
             row.update(verdict=d.verdict, most_likely=d.fault_type, probability=d.probability,
@@ -141,20 +148,30 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=5, help="records per bearing and type (seeds 0..N-1)")
     parser.add_argument("--jobs", type=int, default=1)
     parser.add_argument("--out", type=Path, help="also write every diagnosis to this CSV")
+    parser.add_argument("--size-mm", type=float, default=0.5, help="defect size (mm)")
+    parser.add_argument("--snr-db", type=float, nargs="*", default=[],
+                        help="every record's signal over its noise (dB), one set of records per value "
+                        "(default: drawn)")
+    parser.add_argument("--only", nargs="+", choices=list(PATHOLOGIES), default=list(PATHOLOGIES),
+                        metavar="PATHOLOGY", help="the pathologies to apply (default: all)")
     args = parser.parse_args()
-    cases = [(b, f, s) for b in BEARINGS for f in FAULT_TYPES for s in range(args.seeds)]
+    cases = [(b, f, s, args.size_mm, snr, args.only) for b in BEARINGS for f in FAULT_TYPES
+             for s in range(args.seeds) for snr in args.snr_db or [None]]
     rows = Parallel(n_jobs=args.jobs)(delayed(diagnose_case)(*case) for case in tqdm(cases, unit="record"))
     table = pd.DataFrame([row for case_rows in rows for row in case_rows])
     table["outcome"] = table.apply(outcome, axis=1)
     shares = (pd.crosstab(table["pathology"], table["outcome"], normalize="index") * 100).reindex(
-        index=list(PATHOLOGIES), columns=["right", UNCERTAIN, "wrong", REFUSED], fill_value=0.0)
-    shares["warned"] = table.groupby("pathology")["warned"].mean().reindex(list(PATHOLOGIES)) * 100
-    shares["n"] = table.groupby("pathology").size().reindex(list(PATHOLOGIES))
+        index=args.only, columns=["right", UNCERTAIN, "wrong", REFUSED], fill_value=0.0)
+    shares["warned"] = table.groupby("pathology")["warned"].mean().reindex(args.only) * 100
+    shares["n"] = table.groupby("pathology").size().reindex(args.only)
+    snr_text = f", fault {', '.join(f'{v:g}' for v in args.snr_db)} dB over the noise" if args.snr_db else ""
+    n_damages = sum(name != "clean" for name in args.only)
     print(f"{len(cases)} realistic records ({', '.join(BEARINGS)} at {RPM:g} rpm, {DURATION_S:g} s at "
-          f"{FS_HZ:g} Hz, 0.5 mm defects), each damaged {len(PATHOLOGIES) - 1} ways; % of diagnoses:\n")
+          f"{FS_HZ:g} Hz, {args.size_mm:g} mm defects{snr_text}), each damaged {n_damages} ways; "
+          "% of diagnoses:\n")
     print(shares.round(1).to_string(), "\n")
-    report_wrong_and_save(table, ["pathology", "bearing", "truth", "seed", "verdict", "probability"],
-                          args.out)
+    report_wrong_and_save(table, ["pathology", "bearing", "truth", "seed", "snr_db", "verdict",
+                                  "probability"], args.out)
 
 
 if __name__ == "__main__":
