@@ -6,6 +6,7 @@ import numpy as np
 
 from ballpass.diagnose.spikes import (
     GATE_S,
+    MAX_RING_S,
     PEAK_QUANTILE,
     SPIKE_SIGMA,
     isolated_spikes,
@@ -111,3 +112,24 @@ def test_a_loud_events_gate_runs_through_its_ring_down_and_a_spikes_does_not():
     assert events.gate[knock_at:knock_at + over_noise[-1]].all()
     assert events.gate[knock_at + over_noise[-1] + 3 * half:].sum() == 2 * half + 1    # the spike's gate
     assert events.gate[spike_at - half:spike_at + half + 1].all()
+
+
+def test_a_loud_events_gate_does_not_run_over_silence_or_a_change_of_level():
+    """Where most milliseconds are silent (a dropout) every other one stands over the median,
+    and after a step in level (a tone that stays) every later one does; neither is a ring-down.
+    A loud sample's gate stays a millisecond either side in the first and runs on for at most
+    MAX_RING_S in the second (uncapped, it covered the rest of the record, over MAX_GATED, and
+    the healthy call would not be read again at all)."""
+    rng = np.random.default_rng(8)
+    half = round(GATE_S * FS)
+    silent = np.concatenate([np.zeros(72_000), rng.standard_normal(48_000)])
+    silent[100_000] += 30.0
+    events = loud_events(silent, FS)
+    assert events.gate.sum() <= events.count * (2 * half + 1)      # each sample's own gate, no more
+    stepped = rng.standard_normal(120_000)
+    t = np.arange(stepped.size) / FS
+    stepped[66_005:] += 6.0 * np.sin(2 * np.pi * 1000.0 * t[66_005:])   # a tone that stays, 4 x the rms
+    stepped[66_000] += 100.0                 # a loud sample just before it
+    events = loud_events(stepped, FS)
+    assert events is not None and events.count == 1
+    assert events.gate.sum() <= 2 * half + 1 + round(MAX_RING_S * FS) + half
