@@ -769,6 +769,15 @@ def test_spikes_that_would_bury_a_faults_lines_are_left_out(tmp_path):
 REAL = Path(__file__).resolve().parents[2] / "shared" / "data" / "real"
 
 
+def _with_knocks(signal: np.ndarray, fs: float) -> np.ndarray:
+    """``signal`` (at ``fs`` Hz) with five knocks a second at random times, each ringing 3 kHz
+    (5 % damping) from 100 x its rms."""
+    t = np.arange(round(0.01 * fs)) / fs
+    ring = np.exp(-0.05 * 2 * np.pi * 3000.0 * t) * np.cos(2 * np.pi * 3000.0 * t)
+    impulses = _random_impulses(len(signal), fs, 5.0, 100.0 * signal.std(), seed=1)
+    return signal + np.convolve(impulses, ring)[:len(signal)]
+
+
 def test_knocks_that_bury_a_faults_lines_leave_no_sound_machine():
     """Fifty knocks ringing 3 kHz at 100 x the rms in CWRU's B007_0 (a 0.007 in ball fault, 10 s,
     *uncertain* as recorded) recur as often as a slow fault's impacts, so they are not left out as
@@ -779,12 +788,8 @@ def test_knocks_that_bury_a_faults_lines_leave_no_sound_machine():
     if not path.exists():
         pytest.skip("shared real recordings not available")
     signal = pd.read_csv(path).iloc[:, 0].to_numpy(dtype=float)
-    fs, geometry, model = 12000.0, bearing_by_name("6205"), load_default_model()
-    t = np.arange(round(0.01 * fs)) / fs
-    ring = np.exp(-0.05 * 2 * np.pi * 3000.0 * t) * np.cos(2 * np.pi * 3000.0 * t)
-    impulses = _random_impulses(len(signal), fs, 5.0, 100.0 * signal.std(), seed=1)
-    result = diagnose_signal(signal + np.convolve(impulses, ring)[:len(signal)], fs, geometry, model,
-                             rpm=1796.0)
+    result = diagnose_signal(_with_knocks(signal, 12000.0), 12000.0, bearing_by_name("6205"),
+                             load_default_model(), rpm=1796.0)
     assert result.verdict == UNCERTAIN and result.fault_type == "healthy", result.to_text()
     assert any("loud sample(s)" in r and "lines stand" in r for r in result.reasons), result.reasons
 
@@ -799,11 +804,7 @@ def test_a_knocks_ring_down_is_left_out_when_a_sound_call_is_read_again(tmp_path
     assert main(["simulate", "--bearing", "6205", "--rpm", "1797", "--fault", "inner", "--size", "0.3",
                  "--realistic", "--model", "impulse", "--snr", "-15", "--fs", "12000", "--duration", "4",
                  "--seed", "1", "--out", str(path)]) == 0
-    signal, fs, geometry, model = np.load(path), 12000.0, bearing_by_name("6205"), load_default_model()
-    t = np.arange(round(0.01 * fs)) / fs
-    ring = np.exp(-0.05 * 2 * np.pi * 3000.0 * t) * np.cos(2 * np.pi * 3000.0 * t)
-    impulses = _random_impulses(len(signal), fs, 5.0, 100.0 * signal.std(), seed=1)
-    result = diagnose_signal(signal + np.convolve(impulses, ring)[:len(signal)], fs, geometry, model,
-                             rpm=1797.0)
+    result = diagnose_signal(_with_knocks(np.load(path), 12000.0), 12000.0, bearing_by_name("6205"),
+                             load_default_model(), rpm=1797.0)
     assert result.verdict == UNCERTAIN and result.fault_type == "healthy", result.to_text()
     assert any("loud sample(s)" in r and "inner lines stand" in r for r in result.reasons), result.reasons
