@@ -153,13 +153,15 @@ def _through_ring_down(gate: np.ndarray, signal: np.ndarray, fs_hz: float) -> np
     """``gate`` carried on after each of its stretches over the :data:`GATE_S` stretches of
     ``signal`` (at ``fs_hz``, Hz) whose rms stays :data:`RING_RMS_FACTOR` times over the median
     stretch's, for at most :data:`MAX_RING_S`: a knock rings on after its samples fall under
-    :data:`SPIKE_SIGMA`. As it is where the median stretch is silent (nothing to stand over)."""
+    :data:`SPIKE_SIGMA`. Unchanged where the median stretch is silent (nothing to stand over)."""
     half = max(1, round(GATE_S * fs_hz))
     n_stretches = len(signal) // half
+    if n_stretches == 0:
+        return gate
     x = np.asarray(signal, dtype=np.float64)
     x = x - np.median(x)
     rms = np.sqrt(np.mean(x[:n_stretches * half].reshape(n_stretches, half) ** 2, axis=1))
-    if n_stretches == 0 or not np.median(rms) > 0:
+    if not np.median(rms) > 0:
         return gate
     ringing = rms > RING_RMS_FACTOR * np.median(rms)
     longest = max(1, round(MAX_RING_S / GATE_S))
