@@ -248,7 +248,8 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
                *_bandwidth_note(fs_hz, scale, call.fault_type),
                *_below_band_note(head, fs_hz, ev, 2 * fault_orders(geometry).bpfi * speed.shaft_hz,
                                  call.fault_type if band_shift is None else ""),
-               *_length_note(len(signal) / fs_hz, call.fault_type)],
+               *_length_note(len(signal) / fs_hz, call.fault_type),
+               *_loud_events_note(verdict, head, fs_hz)],
         baseline=baseline_info, envelope=ev, evidence_read_from=read_from, size_skill=skill, time_scale=scale,
         band_moved_hz=None if band_shift is None else (*band_shift.band_hz, *band_shift.placed_hz),
         speed_range_rpm=None if speed.range_hz is None else (speed.range_hz[0] * 60.0,
@@ -664,6 +665,18 @@ def _length_note(duration_s: float, fault_type: str) -> list[str]:
     return [f"a {duration_s:.3g} s recording: a fault's envelope lines stand about {loss_db:.0f} dB lower "
             f"than in {FULL_EVIDENCE_S:g} s, so a weak fault can pass for healthy; record "
             f"{FULL_EVIDENCE_S:g} s or more to be sure"]
+
+
+def _loud_events_note(verdict: str, head: np.ndarray, fs_hz: float) -> list[str]:
+    """A "healthy" verdict on a recording (``head``, at ``fs_hz`` Hz) that holds loud events, which
+    :func:`~ballpass.diagnose.verdict_checks.weigh_loud_events` read it again without: what they
+    are and that the verdict stood (none otherwise)."""
+    events = loud_events(head, fs_hz) if verdict == "healthy" else None
+    if events is None:
+        return []
+    return [f"{events.count} loud sample(s), up to {events.peak_sigma:.0f} times the recording's typical "
+            "level (impacts, knocks or spikes, not left out as stray spikes are): read again without "
+            "them, the envelope shows no fault line either"]
 
 
 def _scaling_note(scale: float, speed: Speed, window_s: float) -> list[str]:

@@ -808,3 +808,21 @@ def test_a_knocks_ring_down_is_left_out_when_a_sound_call_is_read_again(tmp_path
                              load_default_model(), rpm=1797.0)
     assert result.verdict == UNCERTAIN and result.fault_type == "healthy", result.to_text()
     assert any("loud sample(s)" in r and "inner lines stand" in r for r in result.reasons), result.reasons
+
+
+def test_a_sound_call_on_a_knocking_recording_says_it_was_read_without_the_knocks(tmp_path):
+    """A realistic sound 6205 with five knocks a second at 100 x the rms stays HEALTHY, and a
+    note names the loud samples it was read again without; the same record without knocks
+    has no such note."""
+    path = tmp_path / "sound.npy"
+    assert main(["simulate", "--bearing", "6205", "--rpm", "1797", "--fault", "none", "--realistic",
+                 "--model", "impulse", "--fs", "12000", "--duration", "4", "--seed", "1",
+                 "--out", str(path)]) == 0
+    signal, geometry, model = np.load(path), bearing_by_name("6205"), load_default_model()
+    clean = diagnose_signal(signal, 12000.0, geometry, model, rpm=1797.0)
+    knocked = diagnose_signal(_with_knocks(signal, 12000.0), 12000.0, geometry, model, rpm=1797.0)
+    assert clean.verdict == knocked.verdict == "healthy", knocked.to_text()
+    assert not any("loud sample" in n for n in clean.notes)
+    note = [n for n in knocked.notes if "loud sample(s)" in n]
+    assert len(note) == 1 and "no fault line either" in note[0], knocked.notes
+    assert 50 < int(re.search(r"up to (\d+) times", note[0]).group(1)) < 150     # the knocks' 100 x rms
