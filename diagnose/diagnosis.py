@@ -64,7 +64,7 @@ from .speed_source import (
     resolve_speed,
     speed_drift_warning,
 )
-from .spikes import loud_events, spikes_left_out
+from .spikes import Spikes, loud_events, spikes_left_out
 from .verdict import UNCERTAIN, Diagnosis, LineEvidence
 from .verdict_checks import (
     line_comb_warning,
@@ -207,9 +207,10 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     span_note = _evidence_span_note(from_s, len(head) / fs_hz,
                                     len(signal) / fs_hz, call.fault_type if from_s else None)
     line_tones = line_frequency_tones(head, fs_hz, tuple(ev.band.band_hz[0]))
+    loud = loud_events(head, fs_hz) if call.verdict == "healthy" else None    # only checks on a sound call
     verdict, reasons = _checked_verdict(call.verdict, ev, lines, head, fs_hz, features,
                                         model.healthy_peak_sk_, partial(reading.evidence, fs_hz=fs_hz),
-                                        knocking, line_tones, speed_read=rpm == "auto")
+                                        knocking, line_tones, loud, speed_read=rpm == "auto")
     on_shaft_comb = shaft_comb_warning(verdict, ev)
     warnings += [on_shaft_comb] if on_shaft_comb else []
     sharing = outer_ball_warning(call.fault_type, ev)
@@ -249,7 +250,7 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
                *_below_band_note(head, fs_hz, ev, 2 * fault_orders(geometry).bpfi * speed.shaft_hz,
                                  call.fault_type if band_shift is None else ""),
                *_length_note(len(signal) / fs_hz, call.fault_type),
-               *_loud_events_note(verdict, head, fs_hz)],
+               *_loud_events_note(verdict, loud)],
         baseline=baseline_info, envelope=ev, evidence_read_from=read_from, size_skill=skill, time_scale=scale,
         band_moved_hz=None if band_shift is None else (*band_shift.band_hz, *band_shift.placed_hz),
         speed_range_rpm=None if speed.range_hz is None else (speed.range_hz[0] * 60.0,
@@ -439,12 +440,13 @@ def _found_again(spoiled: Spoiled, signal: np.ndarray, fs_hz: float, shaft_hz: f
 
 def _checked_verdict(verdict: str, ev, lines: list[LineEvidence], head: np.ndarray, fs_hz: float,
                      features, healthy_peak_sk: float, evidence_of, knocking: str | None,
-                     line_tones: LineTones | None, *, speed_read: bool) -> tuple[str, list[str]]:
+                     line_tones: LineTones | None, loud: Spikes | None, *,
+                     speed_read: bool) -> tuple[str, list[str]]:
     """A confident call weighed in turn against the envelope lines, those left without the
     dominant tones of the band (``evidence_of`` reads a signal's; ``head``: the recording read,
     at ``fs_hz``), the band's line-frequency tones (``line_tones``), a knock every second turn
-    (``knocking``: the looseness warning, or None), the windows' impulsiveness, the loud events
-    of ``head`` (a "healthy" call read again without them) and, for a speed read from the signal
+    (``knocking``: the looseness warning, or None), the windows' impulsiveness, the ``loud``
+    events of ``head`` (a "healthy" call read again without them) and, for a speed read from the signal
     (``speed_read``), an envelope repeating at it; the first check that finds it unsupported
     makes it uncertain and gives the reason."""
     band = tuple(ev.band.band_hz[0])
@@ -456,8 +458,7 @@ def _checked_verdict(verdict: str, ev, lines: list[LineEvidence], head: np.ndarr
         lambda v: weigh_half_order_knock(v, ev, knocking),
         lambda v: weigh_impulsiveness(v, float(np.median(features[IMPULSIVENESS_COLUMN])),
                                       healthy_peak_sk),
-        lambda v: weigh_loud_events(v, loud_events(head, fs_hz) if v == "healthy" else None,
-                                    lambda events: evidence_of(events.removed_from(head))),
+        lambda v: weigh_loud_events(v, loud, lambda events: evidence_of(events.removed_from(head))),
         lambda v: weigh_estimated_shaft(v, ev) if speed_read else (v, None),
     )
     reasons = []
@@ -667,12 +668,11 @@ def _length_note(duration_s: float, fault_type: str) -> list[str]:
             f"{FULL_EVIDENCE_S:g} s or more to be sure"]
 
 
-def _loud_events_note(verdict: str, head: np.ndarray, fs_hz: float) -> list[str]:
-    """A "healthy" verdict on a recording (``head``, at ``fs_hz`` Hz) that holds loud events, which
+def _loud_events_note(verdict: str, events: Spikes | None) -> list[str]:
+    """A "healthy" verdict on a recording that holds loud ``events``, which
     :func:`~ballpass.diagnose.verdict_checks.weigh_loud_events` read it again without: what they
     are and that the verdict stood (none otherwise)."""
-    events = loud_events(head, fs_hz) if verdict == "healthy" else None
-    if events is None:
+    if verdict != "healthy" or events is None:
         return []
     return [f"{events.count} loud sample(s), up to {events.peak_sigma:.0f} times the recording's typical "
             "level (impacts, knocks or spikes, not left out as stray spikes are): read again without "

@@ -132,7 +132,7 @@ def isolated_spikes(signal: np.ndarray, fs_hz: float) -> Spikes | None:
     """The spikes of ``signal`` (at ``fs_hz``, Hz), each gated :data:`GATE_S` either side; None
     when there is none. Spikes in more than 1 - :data:`PEAK_QUANTILE` of the milliseconds set
     the quantile themselves: they are the recording's own impacts, not accidents in it."""
-    return _gated(signal, fs_hz, peak_margin=PEAK_MARGIN)
+    return _gated(_centred(signal), fs_hz, peak_margin=PEAK_MARGIN)
 
 
 def loud_events(signal: np.ndarray, fs_hz: float) -> Spikes | None:
@@ -142,25 +142,37 @@ def loud_events(signal: np.ndarray, fs_hz: float) -> Spikes | None:
     in, a knock's ring kept the kurtogram on its band): what a "healthy" call must survive without
     (:func:`~ballpass.diagnose.verdict_checks.weigh_loud_events`). None when there is none, or
     when the gates cover more than :data:`MAX_GATED` of it (then they are the recording)."""
-    events = _gated(signal, fs_hz, peak_margin=0.0)
+    x = _centred(signal)
+    events = _gated(x, fs_hz, peak_margin=0.0)
     if events is None:
         return None
-    events = events._replace(gate=_through_ring_down(events.gate, signal, fs_hz))
+    events = events._replace(gate=_through_ring_down(events.gate, x, fs_hz))
     return None if events.gate.mean() > MAX_GATED else events
 
 
-def _through_ring_down(gate: np.ndarray, signal: np.ndarray, fs_hz: float) -> np.ndarray:
-    """``gate`` carried on after each of its stretches over the :data:`GATE_S` stretches of
-    ``signal`` (at ``fs_hz``, Hz) whose rms stays :data:`RING_RMS_FACTOR` times over the median
-    stretch's, for at most :data:`MAX_RING_S`: a knock rings on after its samples fall under
-    :data:`SPIKE_SIGMA`. Unchanged where the median stretch is silent (nothing to stand over)."""
+def _centred(signal: np.ndarray) -> np.ndarray:
+    """``signal`` as float64 less its median."""
+    x = np.asarray(signal, dtype=np.float64)
+    return x - np.median(x)
+
+
+def _stretches(x: np.ndarray, half: int) -> np.ndarray:
+    """``x`` cut into consecutive stretches of ``half`` samples (the :data:`GATE_S` ones), shape
+    ``(len(x) // half, half)``; the samples after the last whole one are left out."""
+    n_stretches = x.size // half
+    return x[:n_stretches * half].reshape(n_stretches, half)
+
+
+def _through_ring_down(gate: np.ndarray, x: np.ndarray, fs_hz: float) -> np.ndarray:
+    """``gate`` carried on after each of its stretches over the :data:`GATE_S` stretches of the
+    centred signal ``x`` (at ``fs_hz``, Hz) whose rms stays :data:`RING_RMS_FACTOR` times over
+    the median stretch's, for at most :data:`MAX_RING_S`: a knock rings on after its samples fall
+    under :data:`SPIKE_SIGMA`. Unchanged where the median stretch is silent (nothing to stand over)."""
     half = max(1, round(GATE_S * fs_hz))
-    n_stretches = len(signal) // half
+    n_stretches = x.size // half
     if n_stretches == 0:
         return gate
-    x = np.asarray(signal, dtype=np.float64)
-    x = x - np.median(x)
-    rms = np.sqrt(np.mean(x[:n_stretches * half].reshape(n_stretches, half) ** 2, axis=1))
+    rms = np.sqrt(np.mean(_stretches(x, half) ** 2, axis=1))
     if not np.median(rms) > 0:
         return gate
     ringing = rms > RING_RMS_FACTOR * np.median(rms)
@@ -175,11 +187,10 @@ def _through_ring_down(gate: np.ndarray, signal: np.ndarray, fs_hz: float) -> np
     return widened
 
 
-def _gated(signal: np.ndarray, fs_hz: float, *, peak_margin: float) -> Spikes | None:
-    """The samples of ``signal`` :data:`SPIKE_SIGMA` robust deviations and ``peak_margin`` times
-    the :data:`PEAK_QUANTILE` quantile of its millisecond peaks out, gated (None: none)."""
-    x = np.asarray(signal, dtype=np.float64)
-    x = x - np.median(x)
+def _gated(x: np.ndarray, fs_hz: float, *, peak_margin: float) -> Spikes | None:
+    """The samples of the centred signal ``x`` (:func:`_centred`) :data:`SPIKE_SIGMA` robust
+    deviations and ``peak_margin`` times the :data:`PEAK_QUANTILE` quantile of its millisecond
+    peaks out, gated (None: none)."""
     # the mean absolute deviation stands in where most samples sit on the median (a mostly
     # silent record, a coarse code): both are the standard deviation for Gaussian noise
     sigma = 1.4826 * float(np.median(np.abs(x))) or 1.2533 * float(np.mean(np.abs(x)))
@@ -187,9 +198,8 @@ def _gated(signal: np.ndarray, fs_hz: float, *, peak_margin: float) -> Spikes | 
         return None
     half = max(1, round(GATE_S * fs_hz))
     threshold = SPIKE_SIGMA * sigma
-    n_stretches = x.size // half
-    if peak_margin and n_stretches:
-        peaks = np.abs(x[:n_stretches * half]).reshape(n_stretches, half).max(axis=1)
+    if peak_margin and x.size >= half:
+        peaks = np.abs(_stretches(x, half)).max(axis=1)
         threshold = max(threshold, peak_margin * float(np.quantile(peaks, PEAK_QUANTILE)))
     hits = np.flatnonzero(np.abs(x) > threshold)
     if hits.size == 0:
