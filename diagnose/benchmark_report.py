@@ -165,7 +165,8 @@ def report_markdown(bench: Benchmark, data: str = "") -> str:
         f"{conditions.capitalize()}; cross-validation folds are grouped by condition.",
         "", *_reading(bench), "",
         "## Top features", "",
-        "Gain-independent features only (the model's inputs). AUC: one class against the rest "
+        "Gain-independent features only (the reference classifier's inputs; the diagnosis model reads "
+        "those of them that are not absolute impulsiveness levels). AUC: one class against the rest "
         "(above 0.5: higher for that class). Fisher: between- over within-class sum of squares. "
         "MI: mutual information with the class (nats). All features: `separability.csv`; "
         "per-class statistics: `class_statistics.csv`.", "",

@@ -2,19 +2,24 @@
 
 The recording is cut into windows as long as the model's training records (half-overlapping);
 each window gets the features and the model's calibrated probabilities; the verdict is the
-type with the highest mean probability. The evidence is read from the envelope spectrum of the
-whole recording: for each fault family its frequency and how far its clean harmonics stand over
-the background. The call is reported as "uncertain" when
+type with the highest mean probability. The evidence is read from the envelope spectrum of at
+most the first :data:`EVIDENCE_MAX_S` of the recording (or of the part where the windows call
+the verdict, when their calls change part-way): for each fault family its frequency and how far
+its clean harmonics stand over the background. The call is reported as "uncertain" when
 
-- the shaft speed was to be read from the signal (``--rpm auto``) and its harmonics do not
-  stand out (:data:`~ballpass.diagnose.shaft_speed.MIN_SHAFT_LINES`); or
+- the speed is in doubt (:mod:`~ballpass.diagnose.speed_source`): read from the signal
+  (``--rpm auto``) with too few shaft harmonics standing out, an ambiguous comb or one on the
+  mains line, or given but 5-25 % from a clear shaft comb; or
 - the probability is below :data:`~ballpass.diagnose.model.MIN_CONFIDENCE` or the model's
   ``uncertain_below_`` (set on held-out simulated conditions), or fewer than two thirds of the
-  windows agree; or
-- the envelope spectrum does not back it (also with the band's dominant steady tones
-  subtracted), its lines sit on the multiples of a line frequency
-  whose harmonics stand as tones in its band, or the record is more impulsive than a sound
-  bearing (:mod:`~ballpass.diagnose.verdict_checks`).
+  windows agree (:func:`_model_call`); or
+- the envelope spectrum does not back it, in any of the ways
+  :mod:`~ballpass.diagnose.verdict_checks` weighs (its own lines, the band's steady tones, line
+  frequencies, a knock every second turn, impulsiveness, loud events, a speed read from the
+  signal; :func:`_checked_verdict`); or
+- the recording itself puts it in doubt (:func:`_doubted_by_the_recording`): a healthy run of
+  windows beside a run called a fault, clipping, loud parts left out of a healthy call, a
+  spectrum flat like white noise.
 
 With a baseline recording of the same machine in good condition, the verdict also weighs the
 change, in its fault lines and in the model's features (:mod:`~ballpass.diagnose.novelty`,

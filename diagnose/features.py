@@ -27,7 +27,8 @@ change with sensor gain or units):
   clean; :func:`~ballpass.diagnose.fault_bands.harmonic_separation`).
 - ``{fault}_dominance_db``, ``{fault}_clean_dominance_db``: the family's (clean) prominence
   minus the best other fault family's. Features that compare transfer from simulation to
-  real machines; absolute levels do not (``shared/reference/SIM-TO-REAL.md``).
+  real machines; absolute levels do not (a sim-to-real feasibility study in the project's
+  reference notes, outside this repository).
 
 Record of the processing (:data:`INFO_COLUMNS`, not features): the demodulation band
 ``demod_low_hz``, ``demod_high_hz``, its kurtogram level ``demod_level``, spectral kurtosis

@@ -34,7 +34,8 @@ DEFAULT_MODEL_CONFIG = "default-model.toml"
 """Training-set configuration of the shipped model (in ``ballpass.datasets``)."""
 EXCLUDED_STATISTICS = ("kurtosis", "crest", "impulse", "shape", "skewness", "sk")
 """Absolute impulsiveness levels: they did not transfer from simulation to real machines
-(shared/reference/SIM-TO-REAL.md), so the model leaves them out."""
+(a sim-to-real feasibility study in the project's reference notes, outside this repository),
+so the model leaves them out."""
 
 
 def model_feature_columns(names: Sequence[str] | None = None) -> list[str]:

@@ -18,11 +18,16 @@
   envelope that repeats at that shaft rate (the comb read may be a fault's lines).
 - :func:`weigh_impulsiveness`: "healthy" must not be more impulsive than the model's simulated
   healthy machines.
+- :func:`weigh_loud_events`: "healthy" must still hold when the recording's loud events (and
+  their ring-down) are left out: read again without them, no fault family may stand out.
 - :func:`weigh_baseline`: against a recording of the same machine when good, a fault must have
   grown and changed the features, and "healthy" must not have.
 
-:func:`shaft_comb_warning` changes no verdict: it warns when a fault call's lines would come
-from a once-a-turn knock as well.
+Three warnings change no verdict: :func:`shaft_comb_warning` (a fault call's lines would come
+from a once-a-turn knock as well), :func:`outer_ball_warning` (an outer-race or ball call on a
+bearing whose outer-race and ball lines share their search windows) and
+:func:`line_comb_warning` (a fault call :func:`weigh_electrical` kept, whose lines lie on a
+multiple of a line frequency standing as tones in the band).
 """
 
 from __future__ import annotations

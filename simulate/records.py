@@ -16,12 +16,14 @@ A record is rendered as the chain a housing accelerometer sees:
    sum is anti-alias decimated: this is the *bearing signal*, whose rms ``A`` is the reference
    of every level below;
 3. confounders (:mod:`ballpass.simulate.confounders`): shaft harmonics, tones, electrical lines,
-   spikes and modulated broadband noise (itself through the resonances);
+   spikes, rub or looseness impacts (through the resonances) and modulated broadband noise
+   (itself through the resonances); a mass unbalance acts in the bearing model itself;
 4. measurement noise at ``snr_db`` over the bearing signal (:mod:`ballpass.simulate.noise`);
 5. units (m/s^2 or g) and the overall sensor ``gain``.
 
-With every effect at its default (off) the output is the pure model: for ``"2dof"`` exactly
-the paper's rotor acceleration.
+With every effect at its default (off) the output is the pure model: for ``"2dof"`` the paper's
+rotor acceleration, with ``depth_model="paper"`` exactly (the default ``"geometric"`` caps the
+depth at what a ball of that size can sink into the defect).
 """
 
 from __future__ import annotations

@@ -25,7 +25,7 @@ def band_rms(x: np.ndarray, band=(2000.0, 4000.0)) -> np.ndarray:
 
 
 def test_load_sharing_of_the_paper_bearing():
-    # MODEL.md section 7: about 16.5 um and a load zone of about +-47 degrees at 100 N.
+    # Patil et al. (2010): about 16.5 um and a load zone of about +-47 degrees at 100 N.
     sharing = load_sharing(CATALOGUE["6305"], 100.0)
     assert sharing.displacement_m == pytest.approx(16.5e-6, rel=0.03)
     assert math.degrees(sharing.zone_half_angle_rad) == pytest.approx(47.0, abs=3.0)
