@@ -803,6 +803,11 @@ def _run(argv: Sequence[str]) -> int:
     except BrokenPipeError:     # the reader left (``| head``): stop quietly, as Unix tools do
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())   # no error at exit's flush
         return EXIT_BROKEN_PIPE
+    except OSError as exc:      # a path the user gave that the system refuses (e.g. too long a name)
+        if exc.filename is None:
+            raise
+        print(f"error: {exc.filename}: {exc.strerror or exc}; check the path", file=sys.stderr)
+        return EXIT_BAD_INPUT
     finally:
         if take_sigterm:
             signal.signal(signal.SIGTERM, signal.SIG_DFL)

@@ -150,3 +150,6 @@ def write_simulation(args: argparse.Namespace, geometry: BearingGeometry) -> Non
           f"2xBSF {freqs['two_bsf']:.2f} Hz, FTF {freqs['ftf']:.2f} Hz")
     if args.plot:
         print(f"plot: {args.plot}")
+    if not args.realistic and args.snr is None:
+        print("note: no measurement noise and nothing else vibrating: not a recording to diagnose (a sound "
+              "bearing's ball-pass vibration reads as an outer-race comb); add --realistic for one")

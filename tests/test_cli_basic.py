@@ -69,6 +69,28 @@ def test_bad_arguments_exit_2_with_one_line(argv, fragment):
     assert len(lines) == 1 and fragment in lines[0]
 
 
+def test_a_path_the_system_refuses_is_one_line_not_a_traceback(tmp_path):
+    """A file name longer than the file system allows, as input, plot or output: exit 2."""
+    long_name = str(tmp_path / ("a" * 300))
+    for argv in (["diagnose", f"{long_name}.csv", "--fs", "12000", "--bearing", "6205", "--rpm", "1797"],
+                 ["simulate", "--duration", "0.1", "--out", f"{long_name}.csv"]):
+        result = run(*argv)
+        lines = result.stderr.strip().splitlines()
+        assert result.returncode == 2 and "Traceback" not in result.stderr, result.stderr
+        assert len(lines) == 1 and "name too long" in lines[0].lower()
+
+
+def test_simulate_says_when_its_record_has_no_noise(tmp_path, capsys):
+    """The bare model is no measurement to diagnose; a record with noise gets no such note."""
+    argv = ["simulate", "--bearing", "6205", "--rpm", "1797", "--fs", "12000", "--duration", "0.3",
+            "--model", "impulse", "--out", str(tmp_path / "x.npy"), "--force"]
+    assert main(argv) == 0
+    assert "note: no measurement noise" in capsys.readouterr().out
+    for extra in (["--snr", "20"], ["--realistic"]):
+        assert main([*argv, *extra]) == 0
+        assert "note: no measurement noise" not in capsys.readouterr().out
+
+
 def test_simulate_writes_csv_json_and_refuses_overwrite(tmp_path):
     out = tmp_path / "sig.csv"
     argv = ["simulate", "--bearing", "6305", "--rpm", "1200", "--fault", "outer", "--size", "1",
