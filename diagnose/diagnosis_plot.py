@@ -3,9 +3,10 @@
 Two panels. Above, the squared envelope spectrum (dB over its background's median) up to just
 past the highest fault harmonic read, each family's search bands shaded and the harmonics
 where they were read marked, with the family's level as the report gives it. Below, a zoom on
-the first harmonics of the family the verdict names (for a healthy or *uncertain* record, the
-one standing highest), with their modulation sidebands (1 shaft order either side for the
-races, FTF for the ball) marked: the lines and sidebands a person checks by eye.
+the first harmonics of the family the verdict names (for an *uncertain* record, the fault it is
+most likely; for a healthy record, or one most likely healthy, the family standing highest),
+with their modulation sidebands (1 shaft order either side for the races, FTF for the ball)
+marked: the lines and sidebands a person checks by eye.
 """
 
 from __future__ import annotations
@@ -74,8 +75,9 @@ def _moved_text(result: Diagnosis) -> str:
 
 
 def _focus(result: Diagnosis) -> LineEvidence:
-    """The family the lower panel shows: the one called, else the one standing highest."""
-    called = [e for e in result.evidence if e.family == result.verdict]
+    """The family the lower panel shows: the one called (or, uncertain, most likely), else the one
+    standing highest."""
+    called = [e for e in result.evidence if e.family in (result.verdict, result.fault_type)]
     if called:
         return called[0]
     return max(result.evidence, key=lambda e: -np.inf if e.prominence_db is None else e.prominence_db)

@@ -102,6 +102,10 @@ def _json_ready(value):
     return value
 
 
+MANIFEST_SEPARATORS = (";", "\t")
+"""Separators a manifest may use instead of commas (read when its header holds one of them)."""
+
+
 def read_manifest(path: Path) -> pd.DataFrame:
     """The manifest as a DataFrame, with ``path`` resolved; InputError if it is unusable."""
     if path.is_dir():
@@ -110,6 +114,10 @@ def read_manifest(path: Path) -> pd.DataFrame:
         raise InputError(f"manifest {path} not found; give the path of a manifest CSV")
     try:
         table = pd.read_csv(path)
+        header = str(table.columns[0]) if len(table.columns) == 1 else ""
+        separator = next((s for s in MANIFEST_SEPARATORS if s in header), None)
+        if separator:                      # a semicolon- or tab-separated manifest
+            table = pd.read_csv(path, sep=separator)
     except (ValueError, OSError) as exc:   # parser, encoding and empty-file errors
         reason = " ".join(str(exc).split())
         raise InputError(f"manifest {path} is not a readable CSV ({reason}); save it as UTF-8 "

@@ -37,6 +37,9 @@ MS_TIME_MAX_HZ = 1000.0
 """A rate read from a time column at or under this (Hz) may be a time in milliseconds read as
 seconds: a refusal for a rate too low then says what rate that would be."""
 
+RECORDING_RATE = "the rate given for the recording"
+"""``fs_origin`` of a baseline that holds no rate of its own and is read at the recording's."""
+
 
 def resample_to(signal: np.ndarray, fs_hz: float, target_hz: float) -> np.ndarray:
     """``signal`` brought from ``fs_hz`` to ``target_hz`` with an anti-alias filter; InputError
@@ -106,6 +109,9 @@ def diagnose_file(path: str | Path, model: BearingDiagnosisModel, *, geometry: B
             raise InputError(f"{path}: its baseline {baseline_path} has no column {base_column!r} (it "
                              f"holds {listing(list(listed)) or 'one signal'}){told}") from None
         baseline, baseline_fs = base.signal, base.fs_hz
+        if base.fs_origin == RECORDING_RATE:
+            notes.append(f"the baseline {baseline_path.name} is read at {base.fs_hz:g} Hz, the rate given "
+                         "for the recording; if it was recorded at another, give --baseline-fs HZ")
         if channel.column is not None:
             try:
                 tracked_base = _order_tracked(base, baseline_path, base.fs_hz, channel, shaft_hz=rpm / 60.0)
@@ -143,7 +149,7 @@ def _read_rated(path: Path, fs_hz: float | None, column: str | int | None, optio
             rec = dataclasses.replace(rec, fs_hz=float(written), fs_origin=origin,
                                       notes=(*rec.notes, f"fs {written:g} Hz from {origin}"))
         elif fallback_fs_hz is not None:
-            rec = dataclasses.replace(rec, fs_hz=float(fallback_fs_hz))
+            rec = dataclasses.replace(rec, fs_hz=float(fallback_fs_hz), fs_origin=RECORDING_RATE)
         elif column is not None and is_time_name(str(rec.column)) and len(rec.channels) > 1:
             others = ", ".join(repr(c) for c in rec.channels if c != rec.column)
             raise InputError(f"{path}: the column chosen, {rec.column!r}, is its time column (the rate is "

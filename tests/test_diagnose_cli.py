@@ -264,6 +264,11 @@ def test_evaluate_on_a_simulated_manifest(tmp_path, small_model_file, capsys):
     assert main(["evaluate", "--manifest", str(tmp_path / "named.csv"), "--model",
                  str(small_model_file), "--json"]) == 0
     assert [r["verdict"] for r in json.loads(capsys.readouterr().out)["records"]] == verdicts
+    for separator in (";", "\t"):       # a manifest saved with semicolons or tabs reads the same
+        named.to_csv(tmp_path / "other_separator.csv", index=False, sep=separator)
+        assert main(["evaluate", "--manifest", str(tmp_path / "other_separator.csv"), "--model",
+                     str(small_model_file), "--json"]) == 0
+        assert [r["verdict"] for r in json.loads(capsys.readouterr().out)["records"]] == verdicts
     named.assign(bearing=["6205", "6205", "6999", "6205"]).to_csv(tmp_path / "unknown.csv", index=False)
     assert main(["evaluate", "--manifest", str(tmp_path / "unknown.csv")]) == 2
     err = capsys.readouterr().err     # the fix a manifest can take, not the command line's --geometry
@@ -378,13 +383,16 @@ def test_brief_and_json_exclude_each_other(outer_csv, small_model_file, capsys):
     assert "not allowed" in capsys.readouterr().err
 
 
-def test_the_plot_zooms_on_the_called_family_else_the_strongest():
+def test_the_plot_zooms_on_the_called_or_most_likely_family_else_the_strongest():
     lines = [LineEvidence("outer", 107.0, (20.0,), 20.0), LineEvidence("inner", 162.0, (25.0,), 25.0),
              LineEvidence("ball", 141.0, (9.0,), None)]
-    called = SimpleNamespace(verdict="outer", evidence=lines)
+    called = SimpleNamespace(verdict="outer", fault_type="outer", evidence=lines)
     assert _focus(called).family == "outer"
-    assert _focus(SimpleNamespace(verdict="uncertain", evidence=lines)).family == "inner"
-    assert _focus(SimpleNamespace(verdict="healthy", evidence=lines[2:])).family == "ball"
+    def focus(verdict, fault_type, evidence=lines):
+        return _focus(SimpleNamespace(verdict=verdict, fault_type=fault_type, evidence=evidence)).family
+    assert focus("uncertain", "ball") == "ball"
+    assert focus("uncertain", "healthy") == "inner"
+    assert focus("healthy", "healthy", lines[2:]) == "ball"
 
 
 def test_a_rate_too_low_says_where_it_came_from(small_model_file, tmp_path, capsys):
@@ -457,8 +465,14 @@ def test_a_baseline_file_that_states_its_rate_is_read_at_it_not_at_the_recording
         "time,accel\n" + "\n".join(f"{i / 48000:.7f},{v:.6g}" for i, v in enumerate(fast)) + "\n")
     assert main(["diagnose", str(tmp_path / "now.npy"), "--fs", "12000", "--bearing", "6205", "--rpm", "1797",
                  "--model", str(small_model_file), "--baseline", str(tmp_path / "before.csv"), "--json"]) == 0
-    change = json.loads(capsys.readouterr().out)["baseline"]["change_db"]
-    assert abs(change["outer"]) < 1.0, change
+    result = json.loads(capsys.readouterr().out)
+    assert abs(result["baseline"]["change_db"]["outer"]) < 1.0, result["baseline"]
+    assert not any("baseline" in note for note in result["notes"])      # its rate is its own
+    np.save(tmp_path / "before.npy", x)     # no rate of its own: read at the recording's, and said so
+    assert main(["diagnose", str(tmp_path / "now.npy"), "--fs", "12000", "--bearing", "6205", "--rpm", "1797",
+                 "--model", str(small_model_file), "--baseline", str(tmp_path / "before.npy"), "--json"]) == 0
+    notes = json.loads(capsys.readouterr().out)["notes"]
+    assert any("before.npy is read at 12000 Hz" in n and "--baseline-fs" in n for n in notes), notes
 
 
 def test_a_baseline_without_the_column_read_names_its_columns_and_baseline_column(small_model_file,
