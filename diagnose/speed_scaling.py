@@ -275,7 +275,7 @@ def band_to_move_down(windows: NDArray[np.float64], fs_hz: float, shaft_hz: floa
     best, rival, stands_out = _most_impulsive(cells, above, cells.high_hz <= top_hz, healthy_sk)
     if best is None:
         return None, "", False
-    why = (f"the most impulsive band above the {limit_hz:.0f} Hz read, "
+    why = (f"the most impulsive band reaching above the {top_hz:.0f} Hz read, "
            + _impulsiveness_note(cells, best, rival, "below"))
     low, high = float(cells.low_hz[best]), float(cells.high_hz[best])
     if high - low > room_hz:            # about the most impulsive cell within it that fits
