@@ -29,6 +29,9 @@ def test_synthesis_seeds_are_distinct_and_fit_int64():
     assert len(set(seeds)) == len(seeds)
     assert all(0 <= s < 2**63 for s in seeds)
     assert record_streams(0, 3)[1] == record_streams(0, 3)[1] != record_streams(1, 3)[1]
+    # neighbouring seeds share no records: record 1 of seed 7 is not record 0 of seed 8
+    (params_a, synth_a), (params_b, synth_b) = record_streams(7, 1), record_streams(8, 0)
+    assert synth_a != synth_b and params_a.random() != params_b.random()
 
 
 def test_class_mix_follows_the_shares():

@@ -32,6 +32,7 @@ from ballpass.diagnose.verdict_checks import (
     own_line_levels,
     shaft_comb_warning,
     weigh_evidence,
+    weigh_impulsiveness,
 )
 from ballpass.errors import InputError
 from ballpass.simulate.catalogue import CATALOGUE, bearing_by_name, parse_geometry
@@ -62,7 +63,6 @@ def test_held_out_report_is_informative(small_model):
     _, report = small_model
     assert report.accuracy > 0.8
     assert set(report.per_class_accuracy) == {"healthy", "outer", "inner", "ball"}
-    assert 0.0 <= report.uncertain_below <= 1.0
     assert report.calibration_error < 0.15
     assert report.n_records == 300
     assert report.confusion.to_numpy().sum() == 300
@@ -826,3 +826,49 @@ def test_a_sound_call_on_a_knocking_recording_says_it_was_read_without_the_knock
     note = [n for n in knocked.notes if "loud sample(s)" in n]
     assert len(note) == 1 and "no fault line either" in note[0], knocked.notes
     assert 50 < int(re.search(r"up to (\d+) times", note[0]).group(1)) < 150     # the knocks' 100 x rms
+
+
+class _FixedModel:
+    """A stand-in model whose windows get the probabilities given (classes outer, inner)."""
+
+    classes_ = np.array(["outer", "inner"])
+
+    def __init__(self, proba, uncertain_below: float) -> None:
+        self._proba, self.uncertain_below_ = np.asarray(proba), uncertain_below
+
+    def predict_proba(self, features):
+        return self._proba
+
+
+def test_the_model_call_is_uncertain_where_windows_disagree_or_below_its_held_out_threshold():
+    from ballpass.diagnose.diagnosis import _model_call
+
+    split = [[0.95, 0.05], [0.95, 0.05], [0.45, 0.55], [0.45, 0.55]]   # mean 0.70 outer, half the windows
+    call = _model_call(_FixedModel(split, 0.0), None, None)
+    assert call.fault_type == "outer" and call.verdict == UNCERTAIN
+    assert call.reasons == ["only 50% of the windows agree"]
+    agreed = [[0.75, 0.25]] * 4
+    assert _model_call(_FixedModel(agreed, 0.0), None, None).verdict == "outer"
+    below = _model_call(_FixedModel(agreed, 0.8), None, None)      # held-out calls unreliable under 0.8
+    assert below.verdict == UNCERTAIN and "below 0.80" in below.reasons[0]
+    doubted = _model_call(_FixedModel(agreed, 0.0), None, "the speed is in doubt")
+    assert doubted.verdict == UNCERTAIN and doubted.reasons == ["the speed is in doubt"]
+
+
+def test_a_sound_call_more_impulsive_than_a_sound_machine_is_uncertain():
+    assert weigh_impulsiveness("healthy", 1.2, 1.0)[0] == UNCERTAIN
+    assert weigh_impulsiveness("healthy", 1.0, 1.0) == ("healthy", None)
+    assert weigh_impulsiveness("outer", 10.0, 1.0) == ("outer", None)     # impacts are a fault's
+
+
+def test_the_confidence_threshold_is_the_lowest_probability_that_keeps_the_precision():
+    """Held-out calls sorted by their top probability: right, right, right, wrong, wrong. At 75 %
+    precision the four most confident calls may be kept, so the threshold is the fourth's."""
+    from ballpass.diagnose.model import _confidence_threshold
+
+    top = np.array([0.99, 0.9, 0.8, 0.7, 0.6])
+    proba = np.column_stack([top, 1 - top])
+    classes, truth = np.array(["outer", "inner"]), np.array(["outer"] * 3 + ["inner"] * 2)
+    assert _confidence_threshold(proba, classes, truth, 0.75) == pytest.approx(0.7)
+    assert _confidence_threshold(proba, classes, truth, 1.0) == pytest.approx(0.8)
+    assert _confidence_threshold(proba, classes, np.array(["inner"] * 5), 0.5) == 1.0   # never right

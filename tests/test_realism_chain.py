@@ -263,3 +263,13 @@ def test_fault_order_next_to_a_shaft_harmonic_stays_distinct():
     floor = np.median(s[near])
     assert line_amplitude(f, s, 3.0 * SHAFT_HZ) > 10 * floor
     assert line_amplitude(f, s, 3.05 * SHAFT_HZ) > 10 * floor
+
+
+def test_band_power_of_the_whole_band_is_the_variance():
+    """Parseval: over all frequencies (DC left out) the band power is the variance, the
+    Nyquist bin of an even-length record counted once, as an alternating sequence shows."""
+    from ballpass.simulate.noise import band_power
+
+    rng = np.random.default_rng(0)
+    for x in (rng.normal(size=1000) + 3.0, rng.normal(size=1001), (-1.0) ** np.arange(1000)):
+        assert float(band_power(x, 1000.0)) == pytest.approx(x.var(), rel=1e-12)
