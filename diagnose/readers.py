@@ -175,7 +175,7 @@ def _detect_format(path: Path, head: bytes) -> tuple[str, list[str]]:
         kind = "npy"
     elif head[:4] in (b"RIFF", b"RIFX", b"RF64") and head[8:12] == b"WAVE":
         kind = "wav"
-    elif head.startswith(b"MATLAB") or suffix == ".mat":
+    elif head.startswith(b"MATLAB") or (suffix == ".mat" and b"\0" in head):   # v4 has no text header
         kind = "mat"
     elif head.startswith(b"TDSm"):
         kind = "tdms"
@@ -189,6 +189,8 @@ def _detect_format(path: Path, head: bytes) -> tuple[str, list[str]]:
         kind = "text"
     if kind != "text" and suffix != _FORMAT_SUFFIXES[kind]:
         return kind, [f"read as .{kind} (its content) despite the {suffix or 'missing'} extension"]
+    if kind == "text" and suffix in _FORMAT_SUFFIXES.values():      # e.g. a CSV saved as .mat
+        return kind, [f"read as a text table (its content) despite the {suffix} extension"]
     if kind == "text" and suffix not in _TEXT_SUFFIXES:
         return kind, [f"unknown extension {suffix}: read as a text table"]
     return kind, []

@@ -171,8 +171,12 @@ def test_simulate_geometric_depth_is_recorded(tmp_path):
     assert meta["defect"]["effective_depth_m"] == pytest.approx(0.5e-3**2 / (4 * d))
 
 
-def test_simulate_into_missing_folder_is_refused(tmp_path):
+def test_simulate_into_missing_folder_is_refused(tmp_path, capsys):
     assert main(["simulate", "--out", str(tmp_path / "no" / "x.csv")]) == 2
+    assert "does not exist; create it first" in capsys.readouterr().err
+    (tmp_path / "a.csv").write_text("1\n")          # a file where a folder should be: said so
+    assert main(["simulate", "--out", str(tmp_path / "a.csv" / "x.csv")]) == 2
+    assert "is a file, not a folder" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("extra, fragment", [

@@ -219,6 +219,15 @@ def test_unknown_extension_read_as_text(tmp_path):
     assert any("unknown extension" in note for note in rec.notes)
 
 
+def test_a_text_table_saved_as_mat_is_read_as_text_and_a_v4_mat_as_mat(tmp_path):
+    rec = read_recording(write(tmp_path / "rec.mat", "time,accel\n0,1\n0.001,2\n0.002,3\n"))
+    np.testing.assert_array_equal(rec.signal, [1, 2, 3])
+    assert rec.fs_hz == pytest.approx(1000.0)
+    assert any("read as a text table (its content) despite the .mat extension" in n for n in rec.notes)
+    scipy.io.savemat(tmp_path / "v4.mat", {"accel": np.arange(5.0)}, format="4")   # no text header
+    np.testing.assert_array_equal(read_recording(tmp_path / "v4.mat", fs_hz=100.0).signal, np.arange(5.0))
+
+
 def test_480k_line_csv_reads_fast(tmp_path):
     fs, x = 48000.0, RNG.standard_normal(480_000)
     t = np.arange(x.size) / fs
@@ -616,8 +625,6 @@ def test_mat_refusals(tmp_path):
     refused(tmp_path / "complex.mat", "x holds complex numbers")
     scipy.io.savemat(tmp_path / "big.mat", {"x": np.zeros(100)})
     refused(tmp_path / "big.mat", "above the limit", max_samples=99)
-    write(tmp_path / "text.mat", "1\n2\n")
-    refused(tmp_path / "text.mat", "cannot read .* as a MATLAB file")
     header = b"MATLAB 5.0 MAT-file, corrupted".ljust(124, b" ") + b"\x00\x01IM"
     (tmp_path / "corrupt.mat").write_bytes(header + bytes(RNG.integers(0, 256, 500, dtype=np.uint8)))
     with pytest.raises(InputError):
