@@ -74,8 +74,9 @@ def check_races_apart(geometry: BearingGeometry, slip_tolerance: float) -> None:
         cause = (f"at a ball diameter of {ratio:.2g} x the pitch diameter" if balls_too_small else
                  f"at a contact angle of {np.degrees(geometry.contact_angle_rad):.3g} degrees")
         raise InputError(
-            f"{cause} the inner-race lines lie only {apart:.1%} above the outer-race ones, inside the "
-            f"{slip_tolerance:.0%} either side each is searched in: the races cannot be told apart "
+            f"{cause} the inner-race lines lie only {apart:.1%} above the outer-race ones, under the "
+            f"{2 * slip_tolerance:.0%} that keeps apart the {slip_tolerance:.0%} either side each is "
+            "searched in: the races cannot be told apart "
             f"(check the {'diameters' if balls_too_small else 'angle'} in --geometry)")
 
 

@@ -178,7 +178,8 @@ def outer_ball_warning(fault_type: str, ev: EnvelopeEvidence) -> str | None:
                              tolerance)
     if why is None:
         return None
-    return (f"on this bearing {why}, inside the {tolerance:.0%} either side each is searched in: the "
+    return (f"on this bearing {why}, under the {2 * tolerance:.0%} that keeps apart the {tolerance:.0%} "
+            "either side each is searched in: the "
             "envelope shows the same lines for an outer-race and a ball defect, and the call between "
             "them rests on the model's other features")
 
