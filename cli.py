@@ -244,9 +244,15 @@ def _cmd_frequencies(args: argparse.Namespace) -> int:
               "bsf": "BSF", "two_bsf": "2 x BSF"}
     print(f"{'':12s} {'Hz':>10s} {'orders':>9s}")
     for key, label in labels.items():
-        print(f"{label:12s} {freqs[key]:10.3f} {orders[key]:9.4f}")
-    print(f"cage speed {freqs['ftf'] * 2 * math.pi:.2f} rad/s")
+        print(f"{label:12s} {_hz_text(freqs[key]):>10s} {orders[key]:9.4f}")
+    print(f"cage speed {_hz_text(freqs['ftf'] * 2 * math.pi, 2)} rad/s")
     return EXIT_OK
+
+
+def _hz_text(value: float, decimals: int = 3) -> str:
+    """``value`` with ``decimals`` decimals, or four significant digits where those would show
+    it as 0 (a very slow shaft)."""
+    return f"{value:.{decimals}f}" if abs(value) >= 10.0 ** (1 - decimals) else f"{value:.4g}"
 
 
 def _add_frequencies(sub) -> None:

@@ -23,6 +23,13 @@ def test_frequencies_json_matches_paper(capsys):
     assert data["hz"]["bpfi"] == pytest.approx(88.19, abs=0.01)
 
 
+def test_frequencies_of_a_very_slow_shaft_are_not_printed_as_zero(capsys):
+    assert main(["frequencies", "--bearing", "6205", "--rpm", "0.001"]) == 0
+    rows = {line[:12].strip(): line[12:].split() for line in capsys.readouterr().out.splitlines()[2:-1]}
+    bpfo_hz, bpfo_order = map(float, rows["BPFO"])
+    assert bpfo_hz == pytest.approx(bpfo_order * 0.001 / 60, rel=1e-3)
+
+
 def test_a_miniature_high_speed_bearing_is_accepted(capsys):
     """A dental-turbine bearing (3.2 mm pitch, 300000 rpm): neither in metres nor implausible."""
     assert main(["frequencies", "--geometry", "balls=7,d=0.794,D=3.2", "--rpm", "300000", "--json"]) == 0
