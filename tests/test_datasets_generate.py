@@ -102,6 +102,39 @@ def test_resume_redoes_only_the_missing_and_partial_chunks(reference, tmp_path):
     assert files(target) == files(root)
 
 
+def test_a_chunk_stored_in_another_dtype_is_regenerated_as_float32(reference, tmp_path):
+    """A stored chunk counts as done only if its signals are float32 as well as of the chunk's
+    shape: one saved as float64 is rendered again, and the folder ends byte-identical."""
+    root, _ = reference
+    target = tmp_path / "float64"
+    generate_dataset(small_config(), target)
+    layout = Layout(target)
+    stored = np.load(layout.chunk_signals(0))
+    np.save(layout.chunk_signals(0), stored.astype(np.float64))
+    summary = generate_dataset(small_config(), target)
+    assert summary.n_generated == stored.shape[0]
+    assert np.load(layout.chunk_signals(0), mmap_mode="r").dtype == np.float32
+    assert files(target) == files(root)
+
+
+def test_an_interrupted_resume_leaves_the_set_marked_incomplete(monkeypatch, tmp_path):
+    """Resuming a finished set that lost a chunk marks it incomplete before any work, so a run
+    that fails part-way leaves a manifest the loader refuses, not one still saying complete."""
+    target = tmp_path / "broken"
+    generate_dataset(small_config(), target)
+    Layout(target).chunk_signals(1).unlink()
+
+    def crash(config, chunk):
+        raise RuntimeError("killed while rendering")
+
+    monkeypatch.setattr("ballpass.datasets.generate.render_chunk", crash)
+    with pytest.raises(RuntimeError, match="killed"):
+        generate_dataset(small_config(), target, jobs=1)
+    assert json.loads((target / "manifest.json").read_text())["complete"] is False
+    with pytest.raises(InputError, match="incomplete"):
+        load_dataset(target)
+
+
 def test_finished_dataset_is_not_regenerated(reference, tmp_path):
     target = tmp_path / "done"
     generate_dataset(small_config(), target)

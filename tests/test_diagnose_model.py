@@ -22,6 +22,7 @@ from ballpass.diagnose.features import EnvelopeEvidence
 from ballpass.diagnose.model import HEALTHY_IMPULSIVENESS_QUANTILE
 from ballpass.diagnose.model_store import load_default_model, load_model, save_model
 from ballpass.diagnose.novelty import NOVEL_SHARE
+from ballpass.diagnose.shaft_speed import MIN_SHAFT_LINES, SHAFT_HARMONICS
 from ballpass.diagnose.speed_source import speed_drift_warning
 from ballpass.diagnose.training import dataset_features, model_feature_columns, train_model
 from ballpass.diagnose.verdict import MIN_SIZE_SKILL, UNCERTAIN, LineEvidence
@@ -31,6 +32,7 @@ from ballpass.diagnose.verdict_checks import (
     outer_ball_warning,
     own_line_levels,
     shaft_comb_warning,
+    weigh_estimated_shaft,
     weigh_evidence,
     weigh_impulsiveness,
 )
@@ -520,6 +522,29 @@ def test_a_call_on_shaft_orders_barely_above_the_comb_warns_of_a_knock():
     assert warnings[10.0] is None
     off_orders = {"outer": 3.3, "inner": 5.4, "ball": 4.4}          # a clean inner line: no comb to doubt
     assert shaft_comb_warning("inner", _evidence_on(off_orders, levels, comb_db=30.0)[1]) is None
+
+
+def test_a_sound_call_at_a_read_speed_is_uncertain_when_enough_shaft_orders_stand_in_the_envelope():
+    """A "healthy" call at a speed read from the signal is doubted once MIN_SHAFT_LINES of the first
+    SHAFT_HARMONICS shaft orders stand EVIDENCE_DB out of the envelope (the comb read may be a
+    fault's); one fewer standing leaves it healthy. A fault call is not weighed here."""
+    found = {"outer": 3.3, "inner": 5.4, "ball": 4.4}
+    levels = {"outer": [5] * 5, "inner": [5] * 5, "ball": [5] * 5}
+    orders = list(range(1, SHAFT_HARMONICS + 1))
+    standing = orders[:1] + orders[2:]                              # all but the 2nd order
+    assert len(standing) == MIN_SHAFT_LINES
+    for n_standing, expected in ((MIN_SHAFT_LINES, UNCERTAIN), (MIN_SHAFT_LINES - 1, "healthy")):
+        tall = {n: EVIDENCE_DB + 1.0 for n in standing[:n_standing]}
+        _, ev = _evidence_on(found, levels, comb_db=0.0, orders_db=tall)
+        verdict, reason = weigh_estimated_shaft("healthy", ev)
+        assert verdict == expected
+        if expected == UNCERTAIN:
+            assert reason.startswith(f"the envelope repeats at the shaft rate read from the signal "
+                                     f"({ev.shaft_hz * 60:.0f} rpm: {n_standing} of its first "
+                                     f"{SHAFT_HARMONICS} orders stand {EVIDENCE_DB:.0f} dB out)")
+        else:
+            assert reason is None
+        assert weigh_estimated_shaft("outer", ev) == ("outer", None)
 
 
 def test_a_fault_call_reads_the_evidence_as_it_weighs_it(small_model):

@@ -13,7 +13,7 @@ from ballpass.diagnose.shaft_speed import (
     refine_shaft_hz,
     shaft_line_prominence_db,
 )
-from ballpass.diagnose.speed_source import baseline_speed_warning, resolve_speed
+from ballpass.diagnose.speed_source import SPEED_CONFIRM_OFFSET, baseline_speed_warning, resolve_speed
 from ballpass.errors import InputError
 from ballpass.simulate.catalogue import bearing_by_name
 from ballpass.simulate.kinematics import fault_orders
@@ -212,6 +212,23 @@ def test_a_comb_elsewhere_doubts_a_given_speed_only_when_its_own_lines_do_not_sh
     assert (own.shaft_hz, own.doubt) == (15.0, None)
     no_fundamental = resolve_speed(_tones(far[1:]), FS, 900.0, geometry=GEOMETRY)
     assert (no_fundamental.shaft_hz, no_fundamental.doubt) == (15.0, None)
+
+
+def test_a_given_speed_within_two_steps_of_the_combs_resolution_is_kept_as_given():
+    """A 1 s record resolves its shaft comb to ``fs / N / SHAFT_HARMONICS``: a clear comb within
+    two such steps of the given speed (here about 1.5 steps, 1 % off, beyond the 0.5 % of
+    SPEED_CONFIRM_OFFSET) confirms it; the given speed is used exactly, not moved onto the comb."""
+    fs, true_hz = 12000.0, 29.95
+    t = np.arange(round(1.0 * fs)) / fs
+    x = np.random.default_rng(6).standard_normal(t.size) + sum(
+        0.3 * np.sin(2 * np.pi * k * true_hz * t + k) for k in range(1, SHAFT_HARMONICS + 1))
+    step_hz = fs / t.size / SHAFT_HARMONICS
+    given_hz = true_hz + 1.5 * step_hz
+    assert given_hz / true_hz - 1 > SPEED_CONFIRM_OFFSET
+    assert estimate_shaft_hz(x, fs) == pytest.approx(true_hz, abs=step_hz / 2)  # the comb is clear
+    speed = resolve_speed(x, fs, given_hz * 60, geometry=GEOMETRY)
+    assert (speed.shaft_hz, speed.source, speed.doubt, speed.given_hz) == (
+        given_hz, "given", None, None)
 
 
 def test_a_60_hz_nameplate_speed_on_a_50_hz_supply_is_doubted():

@@ -11,6 +11,7 @@ from scipy.signal import butter, sosfiltfilt
 
 from ballpass.simulate.catalogue import CATALOGUE
 from ballpass.simulate.dynamics import BearingCase, Defect
+from ballpass.simulate.hertz import BALL_EXPONENT, load_deflection_constant
 from ballpass.simulate.impulse_model import EXIT_IMPACT_S, passage_kernel, record_excitation
 from ballpass.simulate.kinematics import fault_orders
 from ballpass.simulate.load_zone import load_sharing
@@ -111,3 +112,31 @@ def test_healthy_bearing_vibrates_weakly_at_bpfo():
     assert healthy.std() < 0.01 * faulty.std()
     no_compliance = synthesize([RecordSpec("healthy", GEOMETRY, 25.0, 500.0, compliance_gain=0.0)], FS, 0.2)
     assert not no_compliance.any()
+
+
+def test_shallow_pit_unloads_the_ball_by_one_and_a_half_depths_over_its_hertz_deflection():
+    """A pit shallower than the Hertz deflection unloads the ball only partly: the deficit of the
+    entry peaks at ``kappa Q`` with ``kappa = 1.5 h / delta_0``, ``delta_0 = (Q / K)^(1/n)`` the
+    deflection the ball carries (an outer defect at the centre of the load zone: ``Q = Q_max``)."""
+    defect = Defect("outer", 2e-3, 3e-6)
+    case = BearingCase(GEOMETRY, 25.0, 500.0, defect)
+    q_max = load_sharing(GEOMETRY, 500.0).max_ball_load_n
+    delta0 = (q_max / load_deflection_constant(GEOMETRY)) ** (1 / BALL_EXPONENT)
+    kappa = 1.5 * defect.effective_depth_m(GEOMETRY.ball_diameter_m) / delta0
+    assert kappa < 1  # a shallow pit: the deficit never reaches the whole ball load
+    x = record_excitation(case, 0.0, 18000, 36000.0, compliance_gain=0.0)
+    assert x.max() == pytest.approx(kappa * q_max / case.mass_kg, rel=0.05)
+
+
+def test_slip_jitter_displaces_each_passage_by_its_share_of_the_ball_pass_period():
+    """Every passage is moved off its uniform grid by an independent Gaussian offset of rms
+    ``slip_jitter`` impact periods: for an outer defect, ``slip_jitter / BPFO`` seconds."""
+    fs, jitter = 36000.0, 0.1
+    case = BearingCase(GEOMETRY, 25.0, 500.0, Defect("outer", 5e-4, 1e-3), slip_jitter=jitter, seed=2)
+    x = record_excitation(case, 0.0, int(2 * fs), fs, compliance_gain=0.0)
+    exits = np.flatnonzero((x[1:-1] < x[:-2]) & (x[1:-1] <= x[2:]) & (x[1:-1] < 0.5 * x.min())) + 1
+    bpfo = fault_orders(GEOMETRY).bpfo * 25.0
+    number = np.arange(len(exits))  # offsets of a tenth of a period keep the passages in order
+    assert len(exits) == pytest.approx(2 * bpfo, abs=1.5)
+    grid = np.polyval(np.polyfit(number, exits / fs, 1), number)
+    assert np.std(exits / fs - grid) == pytest.approx(jitter / bpfo, rel=0.25)

@@ -68,6 +68,22 @@ def test_impacts_recurring_in_many_milliseconds_are_the_recordings_own_not_spike
     assert spikes.count == 2 and 190 < spikes.peak_sigma < 210
 
 
+def test_samples_a_few_times_the_recurring_impacts_are_not_isolated_spikes():
+    """A spike must stand PEAK_MARGIN times over the impacts that set the PEAK_QUANTILE quantile
+    of the millisecond peaks: two samples at 2.5 times impacts that fill 3 % of the milliseconds
+    are the strongest of the machine's own impacts (twice the impacts took a load-modulated
+    fault's for spikes), not isolated spikes, though far beyond SPIKE_SIGMA."""
+    x = np.random.default_rng(2).standard_normal(120_000)
+    period = round(GATE_S * FS / (3 * (1 - PEAK_QUANTILE)))     # one impact in 33 milliseconds
+    impact = 40.0
+    x[::period] = impact
+    strongest = 2.5 * impact
+    robust_sd = 1.4826 * np.median(np.abs(x - np.median(x)))
+    assert strongest > SPIKE_SIGMA * robust_sd        # a spike by the robust spread alone
+    x[[5000, 70_001]] = [strongest, -strongest]
+    assert isolated_spikes(x, FS) is None
+
+
 def test_events_that_keep_phase_with_a_machine_frequency_recur_and_random_ones_do_not():
     rng = np.random.default_rng(3)
     assert not recurs(np.sort(rng.uniform(0, 10, 50)), [5.0, 17.9, 27.1, 23.5], 10.0)
@@ -112,6 +128,26 @@ def test_a_loud_events_gate_runs_through_its_ring_down_and_a_spikes_does_not():
     assert events.gate[knock_at:knock_at + over_noise[-1]].all()
     assert events.gate[knock_at + over_noise[-1] + 3 * half:].sum() == 2 * half + 1    # the spike's gate
     assert events.gate[spike_at - half:spike_at + half + 1].all()
+
+
+def test_a_loud_events_gate_runs_on_over_stretches_ringing_over_the_factor_of_the_median():
+    """After a knock's loud sample, GATE_S stretches whose rms stands over RING_RMS_FACTOR times
+    the recording's median stretch are its ring-down: a ring at 2.5 times the median rms for
+    4 stretches is gated to its end, and the gate stops where the noise takes over again."""
+    rng = np.random.default_rng(9)
+    x = rng.standard_normal(120_000)
+    half = round(GATE_S * FS)
+    median_rms = np.median(np.sqrt(np.mean(x[:x.size // half * half].reshape(-1, half) ** 2, axis=1)))
+    level = 2.5                                  # over RING_RMS_FACTOR (2), under 3
+    knock_at = 500 * half                        # the first sample of a stretch
+    ring_stop = knock_at + 5 * half              # the ring fills the 4 stretches after the knock's
+    t = np.arange(ring_stop - knock_at) / FS     # a quarter-rate tone: rms exact over each stretch
+    x[knock_at:ring_stop] = level * median_rms * np.sqrt(2) * np.cos(2 * np.pi * FS / 4 * t + 0.3)
+    x[knock_at] = 100.0
+    events = loud_events(x, FS)
+    assert events.count == 1
+    assert events.gate[knock_at - half:ring_stop].all()
+    assert events.gate.sum() == ring_stop - (knock_at - half)
 
 
 def test_a_loud_events_gate_does_not_run_over_silence_or_a_change_of_level():
