@@ -151,5 +151,5 @@ def write_simulation(args: argparse.Namespace, geometry: BearingGeometry) -> Non
     if args.plot:
         print(f"plot: {args.plot}")
     if not args.realistic and args.snr is None:
-        print("note: no measurement noise and nothing else vibrating: not a recording to diagnose (a sound "
-              "bearing's ball-pass vibration reads as an outer-race comb); add --realistic for one")
+        print("note: no measurement noise (give --snr DB, or --realistic for every nuisance): not a "
+              "recording to diagnose (a sound bearing's ball-pass vibration reads as an outer-race comb)")
