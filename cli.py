@@ -679,6 +679,7 @@ def _cmd_generate(args: argparse.Namespace) -> int:
     print(f"{summary.path}: {summary.n_records} records ({classes}); generated "
           f"{summary.n_generated} in {summary.seconds:.1f} s ({summary.records_per_s:.1f} records/s)")
     _note_records_too_short(summary.path, config.duration_s)
+    _note_speeds_capped(summary.path, config.fs_hz, summary.n_records)
     return EXIT_OK
 
 
@@ -693,6 +694,17 @@ def _note_records_too_short(path: Path, duration_s: float) -> None:
         print(f"note: records of {duration_s:g} s are too short for train and benchmark: the slowest "
               f"cage rate in the set, {cage_hz:.3g} Hz, needs {need_s:.3g} s to part the fault lines "
               "from their sidebands; lengthen --duration if the set is for them", file=sys.stderr)
+
+
+def _note_speeds_capped(path: Path, fs_hz: float, n_records: int) -> None:
+    """Say how many records of the set in ``path`` turn slower than drawn, capped by the rate."""
+    from .datasets.load import capped_speed_count
+
+    capped = capped_speed_count(path)
+    if capped:
+        print(f"note: {capped} of {n_records} records turn slower than the speed drawn for them: at "
+              f"{fs_hz:g} Hz their fault lines allow no faster shaft (labels.csv holds the speeds used); "
+              "raise --fs (fs_hz) to keep them", file=sys.stderr)
 
 
 def _add_generate(sub) -> None:

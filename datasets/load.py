@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections import OrderedDict
 from collections.abc import Iterator
 from pathlib import Path
@@ -13,7 +14,7 @@ from ..errors import InputError
 from ..simulate.kinematics import cage_order
 from ..simulate.records import RecordSpec
 from . import storage
-from .sampling import LABEL_COLUMNS
+from .sampling import LABEL_COLUMNS, fastest_shaft_hz
 from .storage import Layout
 
 
@@ -185,6 +186,14 @@ def slowest_cage_hz(path: str | Path) -> float:
                         usecols=["shaft_hz", "ball_diameter_m", "pitch_diameter_m", "contact_angle_rad"])
     ratio = table["ball_diameter_m"] / table["pitch_diameter_m"] * np.cos(table["contact_angle_rad"])
     return float((cage_order(ratio) * table["shaft_hz"]).min())
+
+
+def capped_speed_count(path: str | Path) -> int:
+    """How many records of the set in ``path`` turn at the fastest speed its rate allows
+    (:func:`~ballpass.datasets.sampling.fastest_shaft_hz`) rather than the speed drawn."""
+    fs_hz = float(read_manifest(path)["fs_hz"])
+    specs = specs_from_labels(pd.read_csv(Layout(Path(path)).labels))
+    return sum(math.isclose(s.shaft_hz, fastest_shaft_hz(s.geometry, fs_hz), rel_tol=1e-9) for s in specs)
 
 
 def specs_from_labels(labels: pd.DataFrame) -> list[RecordSpec]:

@@ -29,6 +29,14 @@ SPEED_MARGIN = 0.97
 """Shaft speeds are kept below this share of the fastest the analysis can show at the record's
 rate (:func:`ballpass.diagnose.features.max_shaft_hz`)."""
 
+
+
+def fastest_shaft_hz(geometry: BearingGeometry, fs_hz: float) -> float:
+    """The fastest shaft (Hz) a record of ``geometry`` at ``fs_hz`` (Hz) is drawn at: slower
+    speeds are kept, faster ones capped to it (:data:`SPEED_MARGIN`)."""
+    return SPEED_MARGIN * max_shaft_hz(geometry, fs_hz)
+
+
 LABEL_COLUMNS = ("record", "chunk", "condition")
 """Columns the dataset adds in front of :meth:`RecordSpec.to_row`'s."""
 
@@ -99,7 +107,7 @@ def record_spec(config: DatasetConfig, index: int) -> RecordSpec:
     return RecordSpec(
         fault=fault,
         geometry=geometry,
-        shaft_hz=min(value("rpm") / 60.0, SPEED_MARGIN * max_shaft_hz(geometry, config.fs_hz)),
+        shaft_hz=min(value("rpm") / 60.0, fastest_shaft_hz(geometry, config.fs_hz)),
         load_n=value("load_n"),
         model=value("model"),
         depth_model=value("depth_model"),

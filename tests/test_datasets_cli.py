@@ -98,10 +98,20 @@ def test_generate_says_when_its_records_are_too_short_to_train_on(tmp_path, caps
     capped = tmp_path / "capped"
     assert main(["generate", "--quiet", "--n", "6", "--fs", "2000", "--duration", "0.4", "--out", str(capped),
                  "--set", "rpm=uniform:3000,3600", "--set", "resonance_hz=uniform:500,900"]) == 0
-    assert "note: records of 0.4 s are too short" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "note: records of 0.4 s are too short" in err
+    assert "note: 6 of 6 records turn slower than the speed drawn for them: at 2000 Hz" in err
+    assert "turn slower" not in _generated_err(tmp_path / "uncapped", capsys, "--fs", "2000", "--set",
+                                               "rpm=uniform:300,600", "--set", "resonance_hz=uniform:500,900")
     signals, labels = load_dataset(capped)
     with pytest.raises(InputError, match="too short"):
         features_of_set(signals, labels["shaft_hz"], [s.geometry for s in specs_from_labels(labels)])
+
+
+def _generated_err(out: Path, capsys, *options: str) -> str:
+    """What ``generate`` of six short records with ``options`` writes to stderr."""
+    assert main(["generate", "--quiet", "--n", "6", "--duration", "0.4", "--out", str(out), *options]) == 0
+    return capsys.readouterr().err
 
 
 def _children(pid: int) -> set[int]:
