@@ -63,9 +63,13 @@ class ColumnSelector(TransformerMixin, BaseEstimator):
         return np.asarray(self.columns, dtype=object)
 
 
+MIN_LEAF_RECORDS = 30
+"""Fewest training records a leaf of the classifier's trees holds."""
+
+
 def _classifier(columns: Sequence[str], seed: int) -> Pipeline:
     trees = HistGradientBoostingClassifier(
-        max_iter=300, learning_rate=0.06, max_leaf_nodes=31, min_samples_leaf=30,
+        max_iter=300, learning_rate=0.06, max_leaf_nodes=31, min_samples_leaf=MIN_LEAF_RECORDS,
         l2_regularization=1.0, early_stopping=True, validation_fraction=0.15,
         n_iter_no_change=15, random_state=seed,
     )

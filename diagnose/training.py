@@ -25,6 +25,7 @@ from .held_out import check_held_out_conditions
 from .model import (
     DEFAULT_FOLDS,
     MIN_CONFIDENCE,
+    MIN_LEAF_RECORDS,
     MIN_SIZED_RECORDS,
     BearingDiagnosisModel,
     TrainingReport,
@@ -105,6 +106,7 @@ def train_model(features: pd.DataFrame, labels: pd.DataFrame, *, fs_hz: float,
     knock_free = labels["rub_level"].to_numpy() == 0 if "rub_level" in labels else None
     report = model.fit(features, labels["fault"].to_numpy(), size_labels_mm(labels), groups,
                        impulsiveness_reference=knock_free)
+    _refuse_no_better_than_a_guess(report, labels["fault"])
     model.metadata_ = {
         "ballpass_version": __version__,
         "record_duration_s": float(duration_s),
@@ -116,6 +118,20 @@ def train_model(features: pd.DataFrame, labels: pd.DataFrame, *, fs_hz: float,
         "uncertain_below": report.uncertain_below,
     }
     return model, report
+
+
+def _refuse_no_better_than_a_guess(report: TrainingReport, fault: pd.Series) -> None:
+    """Refuse a model that on held-out conditions does no better than always calling the most
+    common type, or makes no confident call: its trees found nothing to split on."""
+    counts = fault.value_counts()
+    guess_share = counts.iloc[0] / len(fault)
+    if report.accuracy > guess_share and report.confident_share > 0:
+        return
+    raise InputError(
+        f"a model trained on these {len(fault)} records does no better than always calling "
+        f"{counts.index[0]} (held-out accuracy {report.accuracy:.0%}, that guess {guess_share:.0%}; "
+        f"confident calls {report.confident_share:.0%}): the set is too small for its trees, whose "
+        f"leaves hold at least {MIN_LEAF_RECORDS} records each; generate a larger set")
 
 
 def train_from_dataset(path: Path, *, n_jobs: int = 1, seed: int = 0, progress: bool = False,

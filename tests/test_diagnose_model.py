@@ -897,3 +897,18 @@ def test_the_confidence_threshold_is_the_lowest_probability_that_keeps_the_preci
     assert _confidence_threshold(proba, classes, truth, 0.75) == pytest.approx(0.7)
     assert _confidence_threshold(proba, classes, truth, 1.0) == pytest.approx(0.8)
     assert _confidence_threshold(proba, classes, np.array(["inner"] * 5), 0.5) == 1.0   # never right
+
+
+def test_a_model_no_better_than_always_calling_the_commonest_type_is_refused():
+    """60 records, 36 healthy: a model right 60 % of the time, with no confident call, has
+    learnt nothing (its trees could not split); one right 98 % of the time is kept."""
+    from types import SimpleNamespace
+
+    from ballpass.diagnose.training import _refuse_no_better_than_a_guess
+
+    fault = pd.Series(["healthy"] * 36 + ["outer"] * 24)
+    with pytest.raises(InputError, match=r"no better than always calling healthy .*generate a larger set"):
+        _refuse_no_better_than_a_guess(SimpleNamespace(accuracy=0.6, confident_share=0.0), fault)
+    with pytest.raises(InputError, match="confident calls 0%"):
+        _refuse_no_better_than_a_guess(SimpleNamespace(accuracy=0.9, confident_share=0.0), fault)
+    _refuse_no_better_than_a_guess(SimpleNamespace(accuracy=0.98, confident_share=0.99), fault)
