@@ -37,7 +37,7 @@ import numpy as np
 from scipy.signal import welch
 
 from ..errors import InputError
-from ..fault_types import FAMILY_OF_FAULT
+from ..fault_types import FAMILY_OF_FAULT, FAULT_TYPES
 from ..simulate.geometry import BearingGeometry
 from ..simulate.kinematics import MAX_RPM, fault_orders
 from .band_tones import dominant_tones, without_tones
@@ -168,7 +168,7 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     window_s = float(model.metadata_["record_duration_s"])
     shortest_s = min(window_s, SHORTEST_RECORD_S)
     check_races_apart(geometry, FeatureOptions().slip_tolerance)
-    warnings = check_signal(signal, fs_hz, min_duration_s=shortest_s)
+    warnings = check_signal(signal, fs_hz, min_duration_s=shortest_s) + _types_unknown_warning(model)
     _check_rate_for_any_speed(fs_hz, rpm, geometry)
     signal, spoiled = _spoiled_left_out(signal, fs_hz, rpm, shortest_s)
     speed = resolve_speed(signal, fs_hz, rpm, speed_source, speed_range_hz, geometry)
@@ -606,6 +606,18 @@ def _clearest_lines(lines: list[LineEvidence]) -> tuple[str, float]:
     levels = [(line.family, line.prominence_db) for line in lines
               if line.prominence_db is not None and math.isfinite(line.prominence_db)]
     return max(levels, key=lambda item: item[1], default=("none", -math.inf))
+
+
+def _types_unknown_warning(model: BearingDiagnosisModel) -> list[str]:
+    """A warning when ``model`` was trained without some fault types: it cannot call them."""
+    known = {str(c) for c in model.classes_}
+    unknown = [t for t in FAULT_TYPES if t not in known]
+    if not unknown:
+        return []
+    knows = ", ".join(t for t in FAULT_TYPES if t in known)
+    return [f"the model was trained without {' or '.join(unknown)} records, so it cannot call "
+            f"{'them' if len(unknown) > 1 else 'it'} (it knows {knows}); read the evidence lines, or use a "
+            "model trained on every type"]
 
 
 def _evidence_span_note(from_s: float, span_s: float, duration_s: float, called: str | None) -> list[str]:

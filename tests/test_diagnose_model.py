@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import collections
+import copy
 import dataclasses
 import json
 import math
@@ -912,3 +913,15 @@ def test_a_model_no_better_than_always_calling_the_commonest_type_is_refused():
     with pytest.raises(InputError, match="confident calls 0%"):
         _refuse_no_better_than_a_guess(SimpleNamespace(accuracy=0.9, confident_share=0.0), fault)
     _refuse_no_better_than_a_guess(SimpleNamespace(accuracy=0.98, confident_share=0.99), fault)
+
+
+def test_a_model_trained_without_some_types_says_it_cannot_call_them(small_model):
+    """The shipped and the small model know every type: no warning; one that lacks two says so."""
+    from ballpass.diagnose.diagnosis import _types_unknown_warning
+
+    model, _ = small_model
+    assert _types_unknown_warning(model) == []
+    partial = copy.copy(model)        # the session's model stays as it is
+    partial.classes_ = np.array(["healthy", "outer"])
+    (warning,) = _types_unknown_warning(partial)
+    assert "without inner or ball records" in warning and "it knows healthy, outer" in warning
