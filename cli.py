@@ -725,8 +725,8 @@ def _add_generate(sub) -> None:
                         "rpm=uniform:600,3600, size_mm=loguniform:0.1,2, model=choice:impulse,2dof "
                         "(repeatable)")
     p.add_argument("--grid", action="append", default=[], metavar="KEY=V1,V2",
-                   help="grid the parameter over these values (repeatable; the records are then the "
-                        "grid points x repeats, so --n is not given)")
+                   help="grid the parameter over these values (repeatable; replaces that key of a "
+                        "--config grid; the records are then the grid points x repeats, so --n is not given)")
     p.add_argument("--jobs", type=worker_count, default=None, help="parallel workers (-1: all cores)")
     p.add_argument("--backend", choices=["loky", "threading", "dask"],   # datasets.generate.BACKENDS
                    default=None, help="joblib backend (dask: see --scheduler)")

@@ -448,7 +448,7 @@ def load_config(
         ``KEY=SPEC`` items such as ``rpm=uniform:600,3600`` (see
         :func:`ballpass.datasets.distributions.parse_text`).
     grid : sequence of str
-        ``KEY=V1,V2,...`` items; they replace the file's grid.
+        ``KEY=V1,V2,...`` items; each replaces that key of the file's grid (or adds it).
 
     Raises
     ------
@@ -467,13 +467,15 @@ def load_config(
         if key not in PARAMETERS:
             raise _unknown("parameter", key, list(PARAMETERS), "--set")
         data["params"][key] = parse_text(key, text, PARAMETERS[key].kind).to_config()
-    grid_pairs = _parse_pairs("--grid", grid)
-    if grid_pairs:
-        data["grid"] = {}
-    for key, text in grid_pairs:
+    data["grid"] = dict(data.get("grid", {}))
+    for key, text in _parse_pairs("--grid", grid):
         if key != "fault" and key not in PARAMETERS:
             raise _unknown("grid key", key, ["fault", *PARAMETERS], "--grid")
         kind = "str" if key == "fault" else PARAMETERS[key].kind
         data["grid"][key] = [scalar_text(f"grid.{key}", item.strip(), kind)
                              for item in text.split(",") if item.strip()]
+    if classes is not None and "fault" in data["grid"]:
+        raise InputError("--classes sets the class shares of random records, but the grid fixes the "
+                         f"faults (grid.fault = {data['grid']['fault']}); drop --classes, or fault from "
+                         "the grid")
     return DatasetConfig.from_dict(data, source)

@@ -112,6 +112,16 @@ def test_grid_from_command_line():
     assert config.grid_points.point(5) == {"fault": "inner", "rpm": 1800.0}
 
 
+def test_command_line_grid_keys_replace_only_those_of_the_file(tmp_path):
+    path = tmp_path / "grid.toml"
+    path.write_text('[grid]\nfault = ["healthy", "outer"]\nsize_mm = [0.18, 0.53]\nrpm = [1730, 1797]\n')
+    config = load_config(path, grid=["rpm=900"])
+    assert dict(config.grid) == {"fault": ("healthy", "outer"), "size_mm": (0.18, 0.53), "rpm": (900.0,)}
+    assert config.n_records == 3          # healthy, and outer at two sizes
+    with pytest.raises(InputError, match=r"--classes sets the class shares .* the grid fixes the faults"):
+        load_config(path, classes="outer=1")
+
+
 @pytest.mark.parametrize("text, kwargs, fragment", [
     ("n = 5\n[params]\nrmp = 1000\n", {}, "did you mean 'rpm'"),
     ("n = 5\nsed = 1\n", {}, "unknown key 'sed'"),
