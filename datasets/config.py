@@ -40,7 +40,7 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..fault_types import FAULT_TYPES as FAULTS
-from ..simulate.catalogue import CATALOGUE
+from ..simulate.catalogue import CATALOGUE, MIN_PITCH_DIAMETER_M
 from ..simulate.dynamics import MAX_LOAD_N, MAX_SLIP_JITTER
 from ..simulate.kinematics import MAX_RPM
 from ..simulate.records import MAX_GAIN, MAX_LEVEL, MAX_SNR_DB, MAX_SPIKE_RATE_HZ, MIN_GAIN
@@ -106,7 +106,7 @@ PARAMETERS: dict[str, Parameter] = {
     "bearing": Parameter("str", names=(RANDOM_BEARING, *CATALOGUE)),
     "n_balls": Parameter("int", 3, 100),
     "diameter_ratio": Parameter("float", 0.0, 0.5, open_low=True),
-    "pitch_mm": Parameter("float", 0.0, 5000.0, open_low=True),
+    "pitch_mm": Parameter("float", MIN_PITCH_DIAMETER_M * 1e3, 5000.0),     # no bearing is smaller
     "contact_angle_deg": Parameter("float", 0.0, 45.0),
     "clearance_um": Parameter("float", 0.0, 1000.0),
     "rpm": Parameter("float", 0.0, MAX_RPM, open_low=True),

@@ -130,6 +130,7 @@ def test_command_line_grid_keys_replace_only_those_of_the_file(tmp_path):
     ("n = 5\n[params]\nrpm = [600, 3600]\n", {}, "choice"),
     ("n = 5\n[params]\nsize_mm = {loguniform = [0, 2]}\n", {}, "0 < low"),
     ("n = 5\n[params]\nresonance_hz = 5000\n", {}, "Nyquist"),
+    ("n = 5\n[params]\npitch_mm = 0.039\n", {}, "pitch_mm: 0.039 is outside [1,"),   # metres for mm
     ("n = 5\n[params]\nmodel = \"fem\"\n", {}, "unknown value 'fem'"),
     ("n = 5\n[params]\nbearing = \"9999\"\n", {}, "unknown value '9999'"),
     ("n = 5\n[params]\nn_balls = {uniform = [7.5, 9]}\n", {}, "integer"),
