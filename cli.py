@@ -672,9 +672,14 @@ def _cmd_generate(args: argparse.Namespace) -> int:
     config = load_config(args.config, n=args.n, seed=args.seed, fs_hz=args.fs,
                          duration_s=args.duration, chunk_size=args.chunk_size,
                          classes=args.classes, params=args.set, grid=args.grid)
-    summary = generate_dataset(config, args.out, jobs=args.jobs, force=args.force,
-                               progress=not args.quiet, backend=args.backend,
-                               scheduler=args.scheduler)
+    try:
+        summary = generate_dataset(config, args.out, jobs=args.jobs, force=args.force,
+                                   progress=not args.quiet, backend=args.backend,
+                                   scheduler=args.scheduler)
+    except KeyboardInterrupt:     # SIGTERM too (_Terminated)
+        print(f"{args.out}: stopped; the same command again resumes it, keeping the chunks written",
+              file=sys.stderr)
+        raise
     classes = ", ".join(f"{k} {v}" for k, v in summary.class_counts.items())
     print(f"{summary.path}: {summary.n_records} records ({classes}); generated "
           f"{summary.n_generated} in {summary.seconds:.1f} s ({summary.records_per_s:.1f} records/s)")

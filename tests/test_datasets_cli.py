@@ -142,6 +142,7 @@ def test_a_terminated_parallel_run_stops_its_workers(tmp_path):
     run.send_signal(signal.SIGTERM)
     _, err = run.communicate(timeout=60)
     assert run.returncode == 143 and err.strip().endswith("terminated")
+    assert "stopped; the same command again resumes it" in err
     deadline = time.monotonic() + 10
     while any(_running(pid) for pid in workers) and time.monotonic() < deadline:
         time.sleep(0.2)

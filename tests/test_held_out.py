@@ -10,7 +10,7 @@ from ballpass.errors import InputError
 
 
 @pytest.mark.parametrize("fault, groups, fragment", [
-    (["outer"] * 30, range(30), "two fault types"),
+    (["outer"] * 30, range(30), "only outer records; it needs at least two fault types (generate"),
     (["outer"] * 30 + ["inner"] * 5, range(35), "only 5 inner record(s)"),
     # a grid of one speed: each fault type one condition, never both learnt and tested
     (["outer"] * 25 + ["inner"] * 25, [0] * 25 + [1] * 25, "inner records span 1 condition(s), of 2"),
