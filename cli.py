@@ -8,6 +8,7 @@ line on stderr and exit code 2.
 from __future__ import annotations
 
 import argparse
+import errno
 import functools
 import glob
 import math
@@ -798,6 +799,11 @@ class _Terminated(KeyboardInterrupt):
     compiled loop (the 2-DOF kernel) finishes its call first."""
 
 
+PATH_ERRNOS = frozenset({errno.ENAMETOOLONG, errno.ENOENT, errno.ENOTDIR, errno.EISDIR, errno.EACCES,
+                         errno.EPERM, errno.EROFS, errno.ELOOP, errno.ENOSPC})
+"""Errors of a path the user gave (reported in one line); any other OSError is a fault of ours."""
+
+
 def _raise_terminated(signum: int, frame: object) -> None:
     raise _Terminated
 
@@ -827,7 +833,7 @@ def _run(argv: Sequence[str]) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())   # no error at exit's flush
         return EXIT_BROKEN_PIPE
     except OSError as exc:      # a path the user gave that the system refuses (e.g. too long a name)
-        if exc.filename is None:
+        if exc.filename is None or exc.errno not in PATH_ERRNOS:
             raise
         print(f"error: {exc.filename}: {exc.strerror or exc}; check the path", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -26,15 +26,25 @@ def check_new_file(path: str | os.PathLike, force: bool) -> None:
         raise InputError(f"folder {target.parent} does not exist; create it first")
 
 
+TEMP_NAME_KEEP = 200
+"""Characters of a file's name its temporary keeps (a name may have 255)."""
+
+
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; on success it replaces ``path`` atomically.
 
     The temporary file lives in the same folder (so ``os.replace`` is atomic), is fsynced
-    before the rename, and is removed if the block raises.
+    before the rename, and is removed if the block raises. A folder that refuses it is an
+    InputError naming ``path``.
     """
     target = Path(path)
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    try:       # the name cut so that a name the file system takes leaves room for the temporary's
+        fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name[:TEMP_NAME_KEEP]}.", suffix=".tmp",
+                                        dir=target.parent)
+    except OSError as exc:
+        raise InputError(f"cannot write {target} ({exc.strerror or exc}); check the folder and its "
+                         "permissions") from None
     os.close(fd)
     tmp = Path(tmp_name)
     tmp.chmod(0o666 & ~_current_umask())  # mkstemp makes 0600; give the user's usual mode

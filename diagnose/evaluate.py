@@ -39,6 +39,9 @@ from .verdict import MIN_SIZE_SKILL, UNCERTAIN, Diagnosis
 
 GEOMETRY_COLUMNS = ("balls", "ball_diameter_mm", "pitch_diameter_mm", "contact_angle_deg")
 REQUIRED_COLUMNS = ("file", "fs_hz", "rpm", "fault", *GEOMETRY_COLUMNS)
+MANIFEST_SEPARATORS = (",", ";", "\t")
+"""Separators a manifest may use, told apart by its header line; with ";" (as spreadsheets save
+where the decimal mark is a comma) numbers may take decimal commas."""
 """Columns of a manifest; without the geometry columns a ``bearing`` column naming catalogue
 bearings (or test rigs) stands in for them."""
 POSITIVE_COLUMNS = ("fs_hz", "rpm", "balls", "ball_diameter_mm", "pitch_diameter_mm")
@@ -102,10 +105,6 @@ def _json_ready(value):
     return value
 
 
-MANIFEST_SEPARATORS = (";", "\t")
-"""Separators a manifest may use instead of commas (read when its header holds one of them)."""
-
-
 def read_manifest(path: Path) -> pd.DataFrame:
     """The manifest as a DataFrame, with ``path`` resolved; InputError if it is unusable."""
     if path.is_dir():
@@ -113,11 +112,10 @@ def read_manifest(path: Path) -> pd.DataFrame:
     if not path.is_file():
         raise InputError(f"manifest {path} not found; give the path of a manifest CSV")
     try:
-        table = pd.read_csv(path)
-        header = str(table.columns[0]) if len(table.columns) == 1 else ""
-        separator = next((s for s in MANIFEST_SEPARATORS if s in header), None)
-        if separator:                      # a semicolon- or tab-separated manifest
-            table = pd.read_csv(path, sep=separator)
+        with path.open("rb") as handle:
+            header = handle.readline().decode("utf-8", errors="replace")
+        separator = max(MANIFEST_SEPARATORS, key=header.count)    # the one its header line uses
+        table = pd.read_csv(path, sep=separator, decimal="," if separator == ";" else ".")
     except (ValueError, OSError) as exc:   # parser, encoding and empty-file errors
         reason = " ".join(str(exc).split())
         raise InputError(f"manifest {path} is not a readable CSV ({reason}); save it as UTF-8 "

@@ -85,6 +85,17 @@ def test_a_path_the_system_refuses_is_one_line_not_a_traceback(tmp_path):
         lines = result.stderr.strip().splitlines()
         assert result.returncode == 2 and "Traceback" not in result.stderr, result.stderr
         assert len(lines) == 1 and "name too long" in lines[0].lower()
+    fits = tmp_path / ("b" * 250 + ".csv")      # a name the file system takes, its temporary too
+    assert main(["simulate", "--duration", "0.1", "--out", str(fits)]) == 0 and fits.is_file()
+
+
+def test_a_folder_that_refuses_the_temporary_file_names_the_target(tmp_path):
+    from ballpass.errors import InputError
+    from ballpass.fileio import atomic_path
+
+    target = tmp_path / "gone" / "x.csv"
+    with pytest.raises(InputError, match=r"cannot write .*x\.csv"), atomic_path(target):
+        pass
 
 
 def test_simulate_says_when_its_record_has_no_noise(tmp_path, capsys):

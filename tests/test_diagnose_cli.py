@@ -264,8 +264,9 @@ def test_evaluate_on_a_simulated_manifest(tmp_path, small_model_file, capsys):
     assert main(["evaluate", "--manifest", str(tmp_path / "named.csv"), "--model",
                  str(small_model_file), "--json"]) == 0
     assert [r["verdict"] for r in json.loads(capsys.readouterr().out)["records"]] == verdicts
-    for separator in (";", "\t"):       # a manifest saved with semicolons or tabs reads the same
-        named.to_csv(tmp_path / "other_separator.csv", index=False, sep=separator)
+    for separator, decimal in ((";", "."), (";", ","), ("\t", ".")):   # as spreadsheets save them
+        named.assign(rpm=1797.0).to_csv(tmp_path / "other_separator.csv", index=False, sep=separator,
+                                        decimal=decimal)
         assert main(["evaluate", "--manifest", str(tmp_path / "other_separator.csv"), "--model",
                      str(small_model_file), "--json"]) == 0
         assert [r["verdict"] for r in json.loads(capsys.readouterr().out)["records"]] == verdicts
