@@ -251,9 +251,9 @@ def _cmd_frequencies(args: argparse.Namespace) -> int:
 
 
 def _hz_text(value: float, decimals: int = 3) -> str:
-    """``value`` with ``decimals`` decimals, or four significant digits where those would show
-    it as 0 (a very slow shaft)."""
-    return f"{value:.{decimals}f}" if abs(value) >= 10.0 ** (1 - decimals) else f"{value:.4g}"
+    """``value`` with ``decimals`` decimals, or under 1 four significant digits (a slow shaft's
+    frequencies would show as 0.000)."""
+    return f"{value:.{decimals}f}" if abs(value) >= 1.0 else f"{value:.4g}"
 
 
 def _add_frequencies(sub) -> None:
@@ -705,12 +705,17 @@ def _note_records_too_short(path: Path, duration_s: float) -> None:
 def _note_speeds_capped(path: Path, fs_hz: float, n_records: int) -> None:
     """Say how many records of the set in ``path`` turn slower than drawn, capped by the rate."""
     from .datasets.load import capped_speed_count
+    from .diagnose.features import ANALYSIS_FS_HZ
 
     capped = capped_speed_count(path)
-    if capped:
-        print(f"note: {capped} of {n_records} records turn slower than the speed drawn for them: at "
-              f"{fs_hz:g} Hz their fault lines allow no faster shaft (labels.csv holds the speeds used); "
-              "raise --fs (fs_hz) to keep them", file=sys.stderr)
+    if not capped:
+        return
+    fix = ("raise --fs (fs_hz) to keep them" if fs_hz < ANALYSIS_FS_HZ else
+           f"the {ANALYSIS_FS_HZ:g} Hz rate diagnose analyses at sets the limit: lower the rpm range to "
+           "keep them")
+    print(f"note: {capped} of {n_records} records turn slower than the speed drawn for them: at "
+          f"{min(fs_hz, ANALYSIS_FS_HZ):g} Hz their fault lines allow no faster shaft (labels.csv holds the "
+          f"speeds used); {fix}", file=sys.stderr)
 
 
 def _add_generate(sub) -> None:

@@ -20,8 +20,9 @@ def check_new_file(path: str | os.PathLike, force: bool) -> None:
                          "choose a file name")
     if target.exists() and not force:
         raise InputError(f"{target} exists; choose another name or add --force to overwrite it")
-    if target.parent.exists() and not target.parent.is_dir():
-        raise InputError(f"{target.parent} is a file, not a folder; write {target.name} into a folder")
+    existing = next(folder for folder in target.parents if folder.exists())
+    if not existing.is_dir():
+        raise InputError(f"{existing} is a file, not a folder; write {target.name} into a folder")
     if not target.parent.is_dir():
         raise InputError(f"folder {target.parent} does not exist; create it first")
 

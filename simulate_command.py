@@ -125,11 +125,12 @@ def write_simulation(args: argparse.Namespace, geometry: BearingGeometry) -> Non
     if wants_realism(args):
         spec = spec_from_args(args, case)
         signal = synthesize([spec], args.fs, args.duration, engine=args.engine)[0]
-        unit, model = spec.units, spec.model
+        unit, model, snr_db = spec.units, spec.model, spec.snr_db
         extra = {"model": spec.model, "record": spec.to_row()}
     else:
         sim = simulate(case, fs_hz=args.fs, duration_s=args.duration, engine=args.engine)
         signal, unit, model = sim.acceleration_m_s2[0], "m/s^2", f"2dof ({sim.engine} engine)"
+        snr_db = math.inf
         extra = {"model": "2dof", "engine": sim.engine}
     time_s = DEFAULT_TRANSIENT_S + np.arange(len(signal)) / args.fs
     write_record(out, time_s, signal, UNIT_COLUMNS[unit], args.fs)
@@ -150,6 +151,6 @@ def write_simulation(args: argparse.Namespace, geometry: BearingGeometry) -> Non
           f"2xBSF {freqs['two_bsf']:.2f} Hz, FTF {freqs['ftf']:.2f} Hz")
     if args.plot:
         print(f"plot: {args.plot}")
-    if not args.realistic and args.snr is None:
+    if not math.isfinite(snr_db):
         print("note: no measurement noise (give --snr DB, or --realistic for every nuisance): not a "
               "recording to diagnose (a sound bearing's ball-pass vibration reads as an outer-race comb)")

@@ -29,16 +29,14 @@ SPEED_MARGIN = 0.97
 """Shaft speeds are kept below this share of the fastest the analysis can show at the record's
 rate (:func:`ballpass.diagnose.features.max_shaft_hz`)."""
 
+LABEL_COLUMNS = ("record", "chunk", "condition")
+"""Columns the dataset adds in front of :meth:`RecordSpec.to_row`'s."""
 
 
 def fastest_shaft_hz(geometry: BearingGeometry, fs_hz: float) -> float:
     """The fastest shaft (Hz) a record of ``geometry`` at ``fs_hz`` (Hz) is drawn at: slower
     speeds are kept, faster ones capped to it (:data:`SPEED_MARGIN`)."""
     return SPEED_MARGIN * max_shaft_hz(geometry, fs_hz)
-
-
-LABEL_COLUMNS = ("record", "chunk", "condition")
-"""Columns the dataset adds in front of :meth:`RecordSpec.to_row`'s."""
 
 
 def record_streams(seed: int, index: int) -> tuple[np.random.Generator, int]:

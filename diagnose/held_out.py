@@ -25,9 +25,9 @@ def check_held_out_conditions(fault: Sequence[str], groups: Sequence, n_folds: i
     table = pd.DataFrame({"fault": list(fault), "condition": list(groups)})
     counts = table["fault"].value_counts()
     if len(counts) < 2:
-        raise InputError(f"the set holds only {counts.index[0] if len(counts) else 'no'} records; it needs "
-                         "at least two fault types (generate it with --classes giving two or more a share, "
-                         "or a grid with two or more faults)")
+        held = f"only {counts.index[0]}" if len(counts) else "no"
+        raise InputError(f"the set holds {held} records; it needs at least two fault types (generate it "
+                         "with --classes giving two or more a share, or a grid with two or more faults)")
     if counts.min() < min_records:
         raise InputError(f"the set holds only {counts.min()} {counts.idxmin()} record(s); each fault type "
                          f"needs at least {min_records} to hold conditions out (generate more: --n, or "

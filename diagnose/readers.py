@@ -175,7 +175,7 @@ def _detect_format(path: Path, head: bytes) -> tuple[str, list[str]]:
         kind = "npy"
     elif head[:4] in (b"RIFF", b"RIFX", b"RF64") and head[8:12] == b"WAVE":
         kind = "wav"
-    elif head.startswith(b"MATLAB") or (suffix == ".mat" and b"\0" in head):   # v4 has no text header
+    elif head.startswith(b"MATLAB") or (suffix == ".mat" and _v4_mat_like(head)):
         kind = "mat"
     elif head.startswith(b"TDSm"):
         kind = "tdms"
@@ -194,6 +194,12 @@ def _detect_format(path: Path, head: bytes) -> tuple[str, list[str]]:
     if kind == "text" and suffix not in _TEXT_SUFFIXES:
         return kind, [f"unknown extension {suffix}: read as a text table"]
     return kind, []
+
+
+def _v4_mat_like(head: bytes) -> bool:
+    """Whether a file's first bytes may be a v4 MAT file, which has no text header but NUL bytes
+    in its int32 header words (text has none, but for UTF-16, told by its byte-order mark)."""
+    return b"\0" in head and not head.startswith((b"\xff\xfe", b"\xfe\xff"))
 
 
 def _resolve_fs(path: Path, given: float | None, from_file: float | None,

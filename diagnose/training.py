@@ -125,13 +125,17 @@ def _refuse_no_better_than_a_guess(report: TrainingReport, fault: pd.Series) -> 
     common type, or makes no confident call: its trees found nothing to split on."""
     counts = fault.value_counts()
     guess_share = counts.iloc[0] / len(fault)
-    if report.accuracy > guess_share and report.confident_share > 0:
-        return
-    raise InputError(
-        f"a model trained on these {len(fault)} records does no better than always calling "
-        f"{counts.index[0]} (held-out accuracy {report.accuracy:.0%}, that guess {guess_share:.0%}; "
-        f"confident calls {report.confident_share:.0%}): the set is too small for its trees, whose "
-        f"leaves hold at least {MIN_LEAF_RECORDS} records each; generate a larger set")
+    if report.accuracy <= guess_share:
+        raise InputError(
+            f"a model trained on these {len(fault)} records does no better than always calling "
+            f"{counts.index[0]} (held-out accuracy {report.accuracy:.0%}, that guess {guess_share:.0%}): the "
+            f"set is too small for its trees, whose leaves hold at least {MIN_LEAF_RECORDS} records each; "
+            "generate a larger set")
+    if report.confident_share == 0:
+        raise InputError(
+            f"a model trained on these {len(fault)} records makes no confident call on held-out "
+            f"conditions (held-out accuracy {report.accuracy:.0%}, but no probability at which its calls "
+            "are right often enough for diagnose): generate a larger set, or one whose types differ more")
 
 
 def train_from_dataset(path: Path, *, n_jobs: int = 1, seed: int = 0, progress: bool = False,

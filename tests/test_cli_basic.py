@@ -107,6 +107,8 @@ def test_simulate_says_when_its_record_has_no_noise(tmp_path, capsys):
     for extra in (["--snr", "20"], ["--realistic"]):
         assert main([*argv, *extra]) == 0
         assert "note: no measurement noise" not in capsys.readouterr().out
+    assert main([*argv, "--realistic", "--snr", "inf"]) == 0          # every nuisance but the noise
+    assert "note: no measurement noise" in capsys.readouterr().out
 
 
 def test_simulate_writes_csv_json_and_refuses_overwrite(tmp_path):
@@ -193,8 +195,9 @@ def test_simulate_into_missing_folder_is_refused(tmp_path, capsys):
     assert main(["simulate", "--out", str(tmp_path / "no" / "x.csv")]) == 2
     assert "does not exist; create it first" in capsys.readouterr().err
     (tmp_path / "a.csv").write_text("1\n")          # a file where a folder should be: said so
-    assert main(["simulate", "--out", str(tmp_path / "a.csv" / "x.csv")]) == 2
-    assert "is a file, not a folder" in capsys.readouterr().err
+    for under_it in (tmp_path / "a.csv" / "x.csv", tmp_path / "a.csv" / "sub" / "x.csv"):
+        assert main(["simulate", "--out", str(under_it)]) == 2
+        assert f"{tmp_path / 'a.csv'} is a file, not a folder" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("extra, fragment", [

@@ -103,6 +103,8 @@ def test_generate_says_when_its_records_are_too_short_to_train_on(tmp_path, caps
     assert "note: 6 of 6 records turn slower than the speed drawn for them: at 2000 Hz" in err
     assert "turn slower" not in _generated_err(tmp_path / "uncapped", capsys, "--fs", "2000", "--set",
                                                "rpm=uniform:300,600", "--set", "resonance_hz=uniform:500,900")
+    fast = _generated_err(tmp_path / "fast", capsys, "--set", "bearing=6205", "--set", "rpm=9000")
+    assert "at 9000 Hz" in fast and "lower the rpm range" in fast     # a higher --fs would not help
     signals, labels = load_dataset(capped)
     with pytest.raises(InputError, match="too short"):
         features_of_set(signals, labels["shaft_hz"], [s.geometry for s in specs_from_labels(labels)])

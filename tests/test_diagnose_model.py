@@ -910,7 +910,7 @@ def test_a_model_no_better_than_always_calling_the_commonest_type_is_refused():
     fault = pd.Series(["healthy"] * 36 + ["outer"] * 24)
     with pytest.raises(InputError, match=r"no better than always calling healthy .*generate a larger set"):
         _refuse_no_better_than_a_guess(SimpleNamespace(accuracy=0.6, confident_share=0.0), fault)
-    with pytest.raises(InputError, match="confident calls 0%"):
+    with pytest.raises(InputError, match="makes no confident call"):
         _refuse_no_better_than_a_guess(SimpleNamespace(accuracy=0.9, confident_share=0.0), fault)
     _refuse_no_better_than_a_guess(SimpleNamespace(accuracy=0.98, confident_share=0.99), fault)
 

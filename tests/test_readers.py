@@ -220,10 +220,13 @@ def test_unknown_extension_read_as_text(tmp_path):
 
 
 def test_a_text_table_saved_as_mat_is_read_as_text_and_a_v4_mat_as_mat(tmp_path):
-    rec = read_recording(write(tmp_path / "rec.mat", "time,accel\n0,1\n0.001,2\n0.002,3\n"))
-    np.testing.assert_array_equal(rec.signal, [1, 2, 3])
-    assert rec.fs_hz == pytest.approx(1000.0)
-    assert any("read as a text table (its content) despite the .mat extension" in n for n in rec.notes)
+    for encoding in ("utf-8", "utf-16"):      # UTF-16 holds NUL bytes, as a v4 MAT file does
+        path = tmp_path / f"rec-{encoding}.mat"
+        path.write_text("time,accel\n0,1\n0.001,2\n0.002,3\n", encoding=encoding)
+        rec = read_recording(path)
+        np.testing.assert_array_equal(rec.signal, [1, 2, 3])
+        assert rec.fs_hz == pytest.approx(1000.0)
+        assert any("read as a text table (its content) despite the .mat extension" in n for n in rec.notes)
     scipy.io.savemat(tmp_path / "v4.mat", {"accel": np.arange(5.0)}, format="4")   # no text header
     np.testing.assert_array_equal(read_recording(tmp_path / "v4.mat", fs_hz=100.0).signal, np.arange(5.0))
 
