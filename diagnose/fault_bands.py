@@ -74,9 +74,8 @@ def check_races_apart(geometry: BearingGeometry, slip_tolerance: float) -> None:
         cause = (f"at a ball diameter of {ratio:.2g} x the pitch diameter" if balls_too_small else
                  f"at a contact angle of {np.degrees(geometry.contact_angle_rad):.3g} degrees")
         raise InputError(
-            f"{cause} the inner-race lines lie only {apart:.1%} above the outer-race ones, under the "
-            f"{2 * slip_tolerance:.0%} that keeps apart the {slip_tolerance:.0%} either side each is "
-            "searched in: the races cannot be told apart "
+            f"{cause} the inner-race lines lie only {apart:.1%} above the outer-race ones, "
+            f"{windows_apart_text(slip_tolerance)}: the races cannot be told apart "
             f"(check the {'diameters' if balls_too_small else 'angle'} in --geometry)")
 
 
@@ -92,6 +91,12 @@ def outer_ball_overlap(bpfo: float, two_bsf: float, ftf: float, slip_tolerance: 
         if apart is not None:
             return f"BPFO lies only {apart:.1%} from {name}"
     return None
+
+
+def windows_apart_text(slip_tolerance: float) -> str:
+    """What keeps two lines' search windows apart, for a message saying a gap falls short of it."""
+    return (f"under the {2 * slip_tolerance:.0%} that keeps apart the {slip_tolerance:.0%} either side "
+            "each is searched in")
 
 
 def _overlapping_gap(line: float, other: float, slip_tolerance: float) -> float | None:

@@ -45,6 +45,7 @@ from .fault_bands import (
     outer_ball_overlap,
     sideband_orders,
     unexplained_harmonics,
+    windows_apart_text,
 )
 from .features import EnvelopeEvidence, FeatureOptions
 from .looseness import half_order_lines_db, on_half_order_comb
@@ -178,10 +179,9 @@ def outer_ball_warning(fault_type: str, ev: EnvelopeEvidence) -> str | None:
                              tolerance)
     if why is None:
         return None
-    return (f"on this bearing {why}, under the {2 * tolerance:.0%} that keeps apart the {tolerance:.0%} "
-            "either side each is searched in: the "
-            "envelope shows the same lines for an outer-race and a ball defect, and the call between "
-            "them rests on the model's other features")
+    return (f"on this bearing {why}, {windows_apart_text(tolerance)}: the envelope shows the same lines "
+            "for an outer-race and a ball defect, and the call between them rests on the model's other "
+            "features")
 
 
 def _against_shaft_comb(verdict: str, ev: EnvelopeEvidence) -> tuple[float, float]:
