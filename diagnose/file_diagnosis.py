@@ -132,6 +132,9 @@ def diagnose_file(path: str | Path, model: BearingDiagnosisModel, *, geometry: B
                 if too_low and resample_hz is not None else
                 f" (fs {rec.fs_hz:.6g} Hz from {rec.fs_origin}: if that is not the recording's rate, "
                 f"give {rate_option}{in_ms})" if too_low and rec.fs_origin else "")
+        if channel.column is not None:      # a channel that is no speed gives an absurd one
+            said += (f" (the speed, {rpm:.4g} rpm, was read from the {channel.describe()}: check that it "
+                     "is the shaft's)")
         raise type(exc)(f"{path}: {exc}{said}") from None
 
 

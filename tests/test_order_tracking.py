@@ -260,6 +260,11 @@ def test_a_run_up_is_diagnosed_with_a_speed_channel(ramp_csv, tmp_path, small_mo
     result = json.loads(capsys.readouterr().out)
     assert result["verdict"] == "outer" and "speed channel 'rpm'" in result["shaft_source"]
     assert result["shaft_hz"] == pytest.approx(25.0, rel=0.02)
+    np.savetxt(path, np.column_stack([table[:, :2], np.full(len(table), 25.0)]), delimiter=",",
+               header="time,accel,temp", comments="")     # a temperature taken for the speed
+    assert diagnose_main([str(path), "--bearing", "6205", "--column", "accel", "--speed-column", "temp",
+                          "--model", str(small_model_file)]) == 2
+    assert "read from the speed channel 'temp': check that it is the shaft's" in capsys.readouterr().err
 
 
 def test_ppr_without_a_tacho_is_refused(ramp_csv, capsys):
