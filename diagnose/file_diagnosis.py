@@ -97,6 +97,7 @@ def diagnose_file(path: str | Path, model: BearingDiagnosisModel, *, geometry: B
     if resample_hz is not None and resample_hz != fs:
         signal, fs = resample_to(signal, fs, resample_hz), float(resample_hz)
     baseline = baseline_fs = None
+    file_warnings = list(rec.warnings)          # what the files themselves put in doubt
     if baseline_path is not None:
         base_column = column if baseline_column is None else baseline_column
         try:
@@ -109,6 +110,7 @@ def diagnose_file(path: str | Path, model: BearingDiagnosisModel, *, geometry: B
             raise InputError(f"{path}: its baseline {baseline_path} has no column {base_column!r} (it "
                              f"holds {listing(list(listed)) or 'one signal'}){told}") from None
         baseline, baseline_fs = base.signal, base.fs_hz
+        file_warnings += [f"its baseline: {warning}" for warning in base.warnings]
         if base.fs_origin == RECORDING_RATE:
             notes.append(f"the baseline {baseline_path.name} is read at {base.fs_hz:g} Hz, the rate given "
                          "for the recording; if it was recorded at another, give --baseline-fs HZ")
@@ -121,9 +123,9 @@ def diagnose_file(path: str | Path, model: BearingDiagnosisModel, *, geometry: B
                                  "that channel too") from None
             baseline = tracked_base[0].signal
     try:
-        return diagnose_signal(signal, fs, geometry, model, rpm=rpm, source=str(path),
-                               baseline=baseline, baseline_fs_hz=baseline_fs, notes=notes,
-                               speed_source=source, speed_range_hz=speed_range)
+        result = diagnose_signal(signal, fs, geometry, model, rpm=rpm, source=str(path),
+                                 baseline=baseline, baseline_fs_hz=baseline_fs, notes=notes,
+                                 speed_source=source, speed_range_hz=speed_range)
     except InputError as exc:   # name the file (the signal checks do not know it), and where a
         too_low = isinstance(exc, RateTooLow)   # refused rate came from
         in_ms = (f"; a time in milliseconds would give {rec.fs_hz * 1000:.6g} Hz"
@@ -136,6 +138,8 @@ def diagnose_file(path: str | Path, model: BearingDiagnosisModel, *, geometry: B
             said += (f" (the speed, {rpm:.4g} rpm, was read from the {channel.describe()}: check that it "
                      "is the shaft's)")
         raise type(exc)(f"{path}: {exc}{said}") from None
+    result.warnings = [*file_warnings, *result.warnings]
+    return result
 
 
 def _read_rated(path: Path, fs_hz: float | None, column: str | int | None, option: str,

@@ -83,6 +83,8 @@ class Recording:
     fs_origin : str or None
         Where the rate was read, when it came from the file (e.g. "the WAV header"); None when
         the caller gave it or nothing did.
+    warnings : tuple of str
+        What in the file may make a diagnosis wrong (a rate given that the file contradicts).
     """
 
     signal: np.ndarray
@@ -94,6 +96,7 @@ class Recording:
     channels: tuple[str, ...] = ()
     stored_rpm: tuple[str, float] | None = None
     fs_origin: str | None = None
+    warnings: tuple[str, ...] = ()
 
     @property
     def duration_s(self) -> float | None:
@@ -149,7 +152,8 @@ def read_recording(path: str | Path, *, fs_hz: float | None = None, column: str 
                                 max_bytes=max_text_bytes)
     fs, fs_notes = _resolve_fs(path, fs_hz, found.fs_hz, found.fs_origin)
     return Recording(found.signal, fs, str(path), found.column, kind, (*notes, *found.notes, *fs_notes),
-                     found.channels, found.stored_rpm, found.fs_origin if fs_hz is None else None)
+                     found.channels, found.stored_rpm, found.fs_origin if fs_hz is None else None,
+                     _rate_contradicted(fs_hz, found.fs_hz, found.fs_origin))
 
 
 # ----------------------------------------------------------------------------- file and format
@@ -212,13 +216,21 @@ def _resolve_fs(path: Path, given: float | None, from_file: float | None,
     """The caller's rate, else the file's (checked), and the one note saying which was used and
     why (the ``origin`` of the file's rate; a time channel of an array names its rate itself)."""
     if given is not None:
-        if from_file is not None and not math.isclose(given, from_file, rel_tol=1e-3):
-            return float(given), [f"fs {given:g} Hz as given; the file says {from_file:.6g} Hz"]
         return float(given), []
     if from_file is not None and not (math.isfinite(from_file) and from_file > 0):
         raise InputError(f"{path} gives a sampling rate of {from_file!r} Hz; give the right one with --fs")
     told = from_file is not None and origin is not None and origin != _TIME_CHANNEL
     return from_file, [f"fs {from_file:.6g} Hz from {origin}"] if told else []
+
+
+def _rate_contradicted(given: float | None, from_file: float | None, origin: str | None) -> tuple[str, ...]:
+    """A warning when the rate given (Hz) is not the one the file states (Hz; read from ``origin``):
+    every frequency read scales with the rate, so one of them is wrong."""
+    if given is None or from_file is None or math.isclose(given, from_file, rel_tol=1e-3):
+        return ()
+    where = f" ({origin})" if origin else ""
+    return (f"fs {given:g} Hz as given, but the file says {from_file:.6g} Hz{where}: every frequency "
+            f"read scales by {given / from_file:.3g}; if the file is right, leave --fs out",)
 
 
 # ----------------------------------------------------------------------------- arrays

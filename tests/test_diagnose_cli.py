@@ -412,15 +412,17 @@ def test_a_rate_too_low_says_where_it_came_from(small_model_file, tmp_path, caps
     np.savetxt(tmp_path / "us.csv", np.column_stack([np.arange(24000) / 12000, x]), delimiter=",",
                header="time,accel", comments="")
     assert main(["diagnose", str(tmp_path / "us.csv"), *base[2:], "--fs", "12500", "--json"]) == 0
-    notes = json.loads(capsys.readouterr().out)["notes"]
-    assert "fs 12500 Hz as given; the file says 12000 Hz" in notes
-    assert not any("from the time column" in n for n in notes)
+    result = json.loads(capsys.readouterr().out)
+    assert any(w.startswith("fs 12500 Hz as given, but the file says 12000 Hz (the time column 'time'): "
+                            "every frequency read scales by 1.04") for w in result["warnings"]), result
+    assert not any("from the time column" in n or n.startswith("fs ") for n in result["notes"])
     scipy.io.wavfile.write(tmp_path / "us.wav", 12000, x.astype(np.float32))   # and over a WAV header
-    for given, told in ((["--fs", "12500"], "fs 12500 Hz as given; the file says 12000 Hz"),
-                        ([], "fs 12000 Hz from the WAV header")):
+    for given, told in ((["--fs", "12500"], "fs 12500 Hz as given, but the file says 12000 Hz (the WAV "
+                                            "header)"), ([], "fs 12000 Hz from the WAV header")):
         assert main(["diagnose", str(tmp_path / "us.wav"), *base[2:], *given, "--json"]) == 0
-        notes = [n for n in json.loads(capsys.readouterr().out)["notes"] if n.startswith("fs ")]
-        assert notes == [told]
+        result = json.loads(capsys.readouterr().out)
+        said = [n for n in result["notes"] + result["warnings"] if n.startswith("fs ")]
+        assert len(said) == 1 and said[0].startswith(told)
     matrix = tmp_path / "ms.npy"             # the same [time, accel] as an array: its time channel
     np.save(matrix, np.column_stack([np.arange(x.size) / 12.0, x]))
     assert main(["diagnose", str(matrix), *base[2:]]) == 2

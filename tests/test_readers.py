@@ -217,7 +217,7 @@ def test_time_column_chosen_as_signal_reads_it(tmp_path):
 def test_fs_given_overrides_the_time_column_and_says_so(tmp_path):
     path = write(tmp_path / "t.csv", "time,accel\n0,5\n0.001,6\n0.002,7\n")
     rec = read_recording(path, fs_hz=500)
-    assert rec.fs_hz == 500 and any("the file says 1000 Hz" in note for note in rec.notes)
+    assert rec.fs_hz == 500 and any("the file says 1000 Hz" in warning for warning in rec.warnings)
     assert rec.fs_origin is None            # the rate given is the caller's, not the file's
 
 
