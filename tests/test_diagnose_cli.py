@@ -471,6 +471,12 @@ def test_a_baseline_file_that_states_its_rate_is_read_at_it_not_at_the_recording
     result = json.loads(capsys.readouterr().out)
     assert abs(result["baseline"]["change_db"]["outer"]) < 1.0, result["baseline"]
     assert not any("baseline" in note for note in result["notes"])      # its rate is its own
+    assert main(["diagnose", str(tmp_path / "now.npy"), "--fs", "12000", "--bearing", "6205", "--rpm", "1797",
+                 "--model", str(small_model_file), "--baseline", str(tmp_path / "before.csv"),
+                 "--baseline-fs", "12000", "--json"]) == 0        # against the file's own 48 kHz: warned
+    warnings = json.loads(capsys.readouterr().out)["warnings"]
+    told = "its baseline: fs 12000 Hz as given, but the file says 48000 Hz"
+    assert any(w.startswith(told) for w in warnings), warnings
     np.save(tmp_path / "before.npy", x)     # no rate of its own: read at the recording's, and said so
     assert main(["diagnose", str(tmp_path / "now.npy"), "--fs", "12000", "--bearing", "6205", "--rpm", "1797",
                  "--model", str(small_model_file), "--baseline", str(tmp_path / "before.npy"), "--json"]) == 0
