@@ -34,6 +34,16 @@ from .benchmark import (
 from .fault_bands import FAULT_FAMILIES
 
 
+def weakest_class_sentence(confusion: pd.DataFrame, weakest: str) -> str:
+    """What the ``weakest`` class (a row of the ``confusion`` counts, truth by prediction) is most
+    often taken for, or that no class is taken for another."""
+    off = confusion.loc[weakest].drop(weakest)
+    if off.max() <= 0:
+        return "No class is taken for another."
+    return (f"The weakest class, {weakest}, is most often taken for {off.idxmax()} ({int(off.max())} of "
+            f"{int(confusion.loc[weakest].sum())} records).")
+
+
 def _percent(value: float) -> str:
     return "n/a" if not math.isfinite(value) else f"{100 * value:.0f} %"
 
@@ -112,13 +122,10 @@ def _reading(bench: Benchmark) -> list[str]:
                  f"are fault-line prominences or dominances; the top one is `{top_mi[0]}`.")
     recall = bench.per_class["model_recall"]
     weakest = recall.idxmin()
-    cm = bench.confusion_model
-    off = cm.loc[weakest].drop(weakest)
     lines.append(f"- Grouped {bench.n_splits}-fold cross-validation of the reference model: accuracy "
                  f"{_percent(bench.model_accuracy)}; recall " +
                  ", ".join(f"{c} {_percent(v)}" for c, v in recall.items()) +
-                 f". The weakest class, {weakest}, is most often taken for {off.idxmax()} "
-                 f"({int(off.max())} of {int(cm.loc[weakest].sum())} records).")
+                 f". {weakest_class_sentence(bench.confusion_model, weakest)}")
     gap = bench.model_accuracy - bench.rule_accuracy
     uncertain = float(np.mean(bench.predictions["rules"] == "uncertain"))
     rule_recall = ", ".join(f"{c} {_percent(v)}" for c, v in bench.per_class["rule_recall"].items())

@@ -217,3 +217,14 @@ def test_report_folder_check_accepts_a_non_empty_folder_with_force(tmp_path):
     assert check_report_folder(tmp_path / "new", force=False) == tmp_path / "new"
     with pytest.raises(InputError, match="is a file"):
         check_report_folder(tmp_path / "old.csv", force=True)
+
+
+def test_the_weakest_class_sentence_names_its_commonest_confusion_or_none():
+    from ballpass.diagnose.benchmark_report import weakest_class_sentence
+
+    labels = ["healthy", "outer"]
+    mixed = pd.DataFrame([[30, 6], [2, 22]], index=labels, columns=labels)
+    assert weakest_class_sentence(mixed, "healthy") == (
+        "The weakest class, healthy, is most often taken for outer (6 of 36 records).")
+    perfect = pd.DataFrame([[36, 0], [0, 24]], index=labels, columns=labels)   # a tiny, separable set
+    assert weakest_class_sentence(perfect, "healthy") == "No class is taken for another."
