@@ -216,7 +216,8 @@ def _resolve_fs(path: Path, given: float | None, from_file: float | None,
     """The caller's rate, else the file's (checked), and the one note saying which was used and
     why (the ``origin`` of the file's rate; a time channel of an array names its rate itself)."""
     if given is not None:
-        return float(given), []
+        in_ms = from_file is not None and rate_from_time(origin) and _times(given, from_file, 1000.0)
+        return float(given), [f"fs {given:g} Hz as given: the file's time runs in milliseconds"] * in_ms
     if from_file is not None and not (math.isfinite(from_file) and from_file > 0):
         raise InputError(f"{path} gives a sampling rate of {from_file!r} Hz; give the right one with --fs")
     told = from_file is not None and origin is not None and origin != _TIME_CHANNEL
@@ -226,11 +227,18 @@ def _resolve_fs(path: Path, given: float | None, from_file: float | None,
 def _rate_contradicted(given: float | None, from_file: float | None, origin: str | None) -> tuple[str, ...]:
     """A warning when the rate given (Hz) is not the one the file states (Hz; read from ``origin``):
     every frequency read scales with the rate, so one of them is wrong."""
-    if given is None or from_file is None or math.isclose(given, from_file, rel_tol=1e-3):
+    if given is None or from_file is None or _times(given, from_file, 1.0):
+        return ()
+    if rate_from_time(origin) and _times(given, from_file, 1000.0):    # a time in ms, read as s
         return ()
     where = f" ({origin})" if origin else ""
     return (f"fs {given:g} Hz as given, but the file says {from_file:.6g} Hz{where}: every frequency "
             f"read scales by {given / from_file:.3g}; if the file is right, leave --fs out",)
+
+
+def _times(rate_hz: float, other_hz: float, factor: float) -> bool:
+    """Whether ``rate_hz`` is ``factor`` times ``other_hz``, to 0.1 %."""
+    return math.isclose(rate_hz, factor * other_hz, rel_tol=1e-3)
 
 
 # ----------------------------------------------------------------------------- arrays

@@ -408,6 +408,10 @@ def test_a_rate_too_low_says_where_it_came_from(small_model_file, tmp_path, caps
             "time in milliseconds would give 12000 Hz)") in capsys.readouterr().err
     assert main([*base, "--fs", "1000"]) == 2
     assert "from the time column" not in capsys.readouterr().err
+    assert main([*base, "--fs", "12000", "--json"]) == 0     # the rate a time in ms gives: no warning
+    result = json.loads(capsys.readouterr().out)
+    assert "fs 12000 Hz as given: the file's time runs in milliseconds" in result["notes"]
+    assert not any(w.startswith("fs ") for w in result["warnings"])
     # a rate given over the time column's: one note, not one per rate
     np.savetxt(tmp_path / "us.csv", np.column_stack([np.arange(24000) / 12000, x]), delimiter=",",
                header="time,accel", comments="")
