@@ -433,10 +433,6 @@ def _resolve_column(path: Path, layout: _Layout, names: list[str], column: str |
     return j
 
 
-SIGNAL_WORDS = ("vib", "acc")
-"""Words in a column's or variable's name that mark it as the accelerometer signal among several."""
-
-
 def named_as_vibration(name: str) -> bool:
     """Whether a column's or variable's ``name`` marks it as the accelerometer's
     (:data:`SIGNAL_WORDS`)."""
@@ -452,6 +448,10 @@ def _signal_column(names: list[str], signals: list[int]):
     chosen, why = (named[0], " (named as vibration)") if len(named) == 1 else (signals[0], "")
     return chosen, [f"{len(signals)} signal columns ({listing([names[j] for j in signals])}): read "
                     f"{names[chosen]!r}{why}; choose another with --column"]
+
+
+SIGNAL_WORDS = ("vib", "acc")
+"""Words in a column's or variable's name that mark it as the accelerometer signal among several."""
 
 
 def listing(items: list[str], most: int = 12) -> str:
