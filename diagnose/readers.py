@@ -24,14 +24,7 @@ import scipy.io
 from scipy.io import wavfile
 
 from ..errors import ColumnNotFound, InputError, SeveralSignals, missing_file
-from .text_tables import (
-    TIME_COLUMN_ORIGIN,
-    FileSignal,
-    listing,
-    looks_like_time,
-    named_as_vibration,
-    read_text_table,
-)
+from .text_tables import TIME_COLUMN_ORIGIN, FileSignal, listing, looks_like_time, read_text_table
 
 MAX_SAMPLES = 20_000_000
 """Default largest signal accepted (160 MB of float64: over 6 min at 51.2 kHz)."""
@@ -45,6 +38,8 @@ _FOREIGN_MAGIC = ((b"PK\x03\x04", "a zip archive (.npz, .xlsx, ...)"), (b"\x1f\x
                   (b"fLaC", "FLAC audio"), (b"OggS", "Ogg audio"))
 _MAT_NUMERIC = frozenset({"double", "single", "int8", "uint8", "int16", "uint16", "int32", "uint32", "int64",
                           "uint64"})
+_MAT_SIGNAL_WORDS = ("vib", "acc")
+"""Words in a MATLAB variable's name that mark it as the accelerometer signal among several."""
 _TIME_CHANNEL = "channel 0, read as time in seconds"
 """Where the rate of an array whose first channel rises evenly comes from."""
 SHAFT_RATE_MAX_SHARE = 0.01
@@ -626,7 +621,7 @@ def _choose_variable(path: Path, candidates: dict[str, tuple], column: str | int
         return next(iter(candidates)), column, []
     for why, chosen in (("drive end", [name for name in candidates if name.lower().endswith("_de_time")]),
                         ("named as vibration", [name for name in candidates
-                                                if named_as_vibration(name)])):
+                                                if any(word in name.lower() for word in _MAT_SIGNAL_WORDS)])):
         if len(chosen) == 1:
             return chosen[0], None, [f"read {chosen[0]} ({why}) of {listing(list(candidates))}; choose "
                                      "another with --column"]

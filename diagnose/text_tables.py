@@ -433,25 +433,12 @@ def _resolve_column(path: Path, layout: _Layout, names: list[str], column: str |
     return j
 
 
-def named_as_vibration(name: str) -> bool:
-    """Whether a column's or variable's ``name`` marks it as the accelerometer's
-    (:data:`SIGNAL_WORDS`)."""
-    return any(word in name.lower() for word in SIGNAL_WORDS)
-
-
 def _signal_column(names: list[str], signals: list[int]):
-    """The signal column read: the only one if so, else the only one named as vibration, else the
-    first; with a note when there are several."""
+    """The first of the signal columns, and a note when there are several."""
     if len(signals) == 1:
         return signals[0], []
-    named = [j for j in signals if named_as_vibration(names[j])]
-    chosen, why = (named[0], " (named as vibration)") if len(named) == 1 else (signals[0], "")
-    return chosen, [f"{len(signals)} signal columns ({listing([names[j] for j in signals])}): read "
-                    f"{names[chosen]!r}{why}; choose another with --column"]
-
-
-SIGNAL_WORDS = ("vib", "acc")
-"""Words in a column's or variable's name that mark it as the accelerometer signal among several."""
+    return signals[0], [f"{len(signals)} signal columns ({listing([names[j] for j in signals])}): read "
+                        f"{names[signals[0]]!r}; choose another with --column"]
 
 
 def listing(items: list[str], most: int = 12) -> str:

@@ -105,14 +105,6 @@ def test_decimal_comma_single_column(tmp_path):
     np.testing.assert_array_equal(rec.signal, [-0.5, 0.25, 1.75, -2.125])
 
 
-def test_of_several_signal_columns_the_only_one_named_as_vibration_is_read(tmp_path):
-    rec = read_recording(write(tmp_path / "m.csv", "time,temp,accel_x\n0,25,1\n0.001,25,-2\n0.002,26,3\n"))
-    np.testing.assert_array_equal(rec.signal, [1, -2, 3])
-    assert rec.column == "accel_x" and any("read 'accel_x' (named as vibration)" in n for n in rec.notes)
-    two = read_recording(write(tmp_path / "two.csv", "time,acc_x,acc_y\n0,1,4\n0.001,2,5\n0.002,3,6\n"))
-    assert two.column == "acc_x" and not any("named as vibration" in n for n in two.notes)   # the first
-
-
 def test_two_integer_columns_stay_two_columns(tmp_path):
     rec = read_recording(write(tmp_path / "ints.csv", "12,-40\n-3,17\n8,5\n"))
     np.testing.assert_array_equal(rec.signal, [12, -3, 8])
