@@ -556,7 +556,7 @@ def _add_diagnose(sub) -> None:
     p.add_argument("files", nargs="+", type=Path, help="recordings to diagnose")
     p.add_argument("--fs", type=positive_float, default=None,
                    help="sampling rate, Hz: needed when the file holds none (no time column or "
-                        "header rate); given, it overrides the file's, and a note says so")
+                        "header rate); given, it overrides the file's, and a warning says so")
     speed = p.add_mutually_exclusive_group()
     speed.add_argument("--rpm", type=_rpm_value, default=None,
                        help="shaft speed in rpm, or 'auto' to estimate it from the signal; a speed "

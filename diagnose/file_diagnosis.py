@@ -110,7 +110,7 @@ def diagnose_file(path: str | Path, model: BearingDiagnosisModel, *, geometry: B
             raise InputError(f"{path}: its baseline {baseline_path} has no column {base_column!r} (it "
                              f"holds {listing(list(listed)) or 'one signal'}){told}") from None
         baseline, baseline_fs = base.signal, base.fs_hz
-        file_warnings += [f"its baseline: {warning}" for warning in base.warnings]
+        file_warnings += [f"the baseline: {warning}" for warning in base.warnings]
         if base.fs_origin == RECORDING_RATE:
             notes.append(f"the baseline {baseline_path.name} is read at {base.fs_hz:g} Hz, the rate given "
                          "for the recording; if it was recorded at another, give --baseline-fs HZ")
@@ -134,7 +134,7 @@ def diagnose_file(path: str | Path, model: BearingDiagnosisModel, *, geometry: B
                 if too_low and resample_hz is not None else
                 f" (fs {rec.fs_hz:.6g} Hz from {rec.fs_origin}: if that is not the recording's rate, "
                 f"give {rate_option}{in_ms})" if too_low and rec.fs_origin else "")
-        if channel.column is not None:      # a channel that is no speed gives an absurd one
+        if channel.column is not None and (too_low or "rpm" in str(exc)):    # a refusal the speed made
             said += (f" (the speed, {rpm:.4g} rpm, was read from the {channel.describe()}: check that it "
                      "is the shaft's)")
         raise type(exc)(f"{path}: {exc}{said}") from None

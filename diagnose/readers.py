@@ -109,7 +109,7 @@ def read_recording(path: str | Path, *, fs_hz: float | None = None, column: str 
         CSV/TXT table (any separator, optional header and time column), ``.npy``, ``.mat``, ``.wav``
         or ``.tdms``.
     fs_hz : float, optional
-        Sampling rate, Hz. Overrides the file's (a disagreement is noted); needed when the file has none.
+        Sampling rate, Hz. Overrides the file's (a disagreement is warned of); needed when the file has none.
     column : str or int, optional
         Which signal: a column name or 0-based index (text), a variable name, ``"name:channel"`` or a
         channel index (.mat), ``"group/channel"`` (.tdms), a channel index (.npy 2-D, .wav). Default:
@@ -222,13 +222,15 @@ def _resolve_fs(path: Path, given: float | None, from_file: float | None,
 def _rate_contradicted(given: float | None, from_file: float | None, origin: str | None) -> tuple[str, ...]:
     """A warning when the rate given (Hz) is not the one the file states (Hz; read from ``origin``):
     every frequency read scales with the rate, so one of them is wrong."""
-    if given is None or from_file is None or _times(given, from_file, 1.0):
+    if given is None or from_file is None or not (math.isfinite(from_file) and from_file > 0):
+        return ()          # nothing the file states, or nothing that is a rate
+    if _times(given, from_file, 1.0):
         return ()
     if rate_from_time(origin) and _times(given, from_file, 1000.0):    # a time in ms, read as s
         return ()
     where = f" ({origin})" if origin else ""
     return (f"fs {given:g} Hz as given, but the file says {from_file:.6g} Hz{where}: every frequency "
-            f"read scales by {given / from_file:.3g}; if the file is right, leave --fs out",)
+            f"read scales by {given / from_file:.4g}; if the file's rate is right, give that one",)
 
 
 def _times(rate_hz: float, other_hz: float, factor: float) -> bool:

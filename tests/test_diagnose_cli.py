@@ -418,7 +418,7 @@ def test_a_rate_too_low_says_where_it_came_from(small_model_file, tmp_path, caps
     assert main(["diagnose", str(tmp_path / "us.csv"), *base[2:], "--fs", "12500", "--json"]) == 0
     result = json.loads(capsys.readouterr().out)
     assert any(w.startswith("fs 12500 Hz as given, but the file says 12000 Hz (the time column 'time'): "
-                            "every frequency read scales by 1.04") for w in result["warnings"]), result
+                            "every frequency read scales by 1.042") for w in result["warnings"]), result
     assert not any("from the time column" in n or n.startswith("fs ") for n in result["notes"])
     scipy.io.wavfile.write(tmp_path / "us.wav", 12000, x.astype(np.float32))   # and over a WAV header
     for given, told in ((["--fs", "12500"], "fs 12500 Hz as given, but the file says 12000 Hz (the WAV "
@@ -479,7 +479,7 @@ def test_a_baseline_file_that_states_its_rate_is_read_at_it_not_at_the_recording
                  "--model", str(small_model_file), "--baseline", str(tmp_path / "before.csv"),
                  "--baseline-fs", "12000", "--json"]) == 0        # against the file's own 48 kHz: warned
     warnings = json.loads(capsys.readouterr().out)["warnings"]
-    told = "its baseline: fs 12000 Hz as given, but the file says 48000 Hz"
+    told = "the baseline: fs 12000 Hz as given, but the file says 48000 Hz"
     assert any(w.startswith(told) for w in warnings), warnings
     np.save(tmp_path / "before.npy", x)     # no rate of its own: read at the recording's, and said so
     assert main(["diagnose", str(tmp_path / "now.npy"), "--fs", "12000", "--bearing", "6205", "--rpm", "1797",

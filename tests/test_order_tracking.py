@@ -265,6 +265,12 @@ def test_a_run_up_is_diagnosed_with_a_speed_channel(ramp_csv, tmp_path, small_mo
     assert diagnose_main([str(path), "--bearing", "6205", "--column", "accel", "--speed-column", "temp",
                           "--model", str(small_model_file)]) == 2
     assert "read from the speed channel 'temp': check that it is the shaft's" in capsys.readouterr().err
+    np.savetxt(path, np.column_stack([table[:, 0], np.ones(len(table)), rpm]), delimiter=",",
+               header="time,accel,rpm", comments="")        # a dead accelerometer: not the speed's fault
+    assert diagnose_main([str(path), "--bearing", "6205", "--column", "accel", "--speed-column", "rpm",
+                          "--model", str(small_model_file)]) == 2
+    err = capsys.readouterr().err
+    assert "constant" in err and "speed channel" not in err
 
 
 def test_ppr_without_a_tacho_is_refused(ramp_csv, capsys):

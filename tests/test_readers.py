@@ -210,6 +210,9 @@ def test_fs_given_overrides_the_time_column_and_says_so(tmp_path):
     path = write(tmp_path / "t.csv", "time,accel\n0,5\n0.001,6\n0.002,7\n")
     rec = read_recording(path, fs_hz=500)
     assert rec.fs_hz == 500 and any("the file says 1000 Hz" in warning for warning in rec.warnings)
+    scipy.io.savemat(tmp_path / "fs0.mat", {"accel": np.arange(100.0), "fs": 0.0})   # no rate at all
+    rec = read_recording(tmp_path / "fs0.mat", fs_hz=12000)
+    assert rec.fs_hz == 12000 and rec.warnings == ()
     assert rec.fs_origin is None            # the rate given is the caller's, not the file's
 
 
