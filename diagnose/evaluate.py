@@ -39,11 +39,11 @@ from .verdict import MIN_SIZE_SKILL, UNCERTAIN, Diagnosis
 
 GEOMETRY_COLUMNS = ("balls", "ball_diameter_mm", "pitch_diameter_mm", "contact_angle_deg")
 REQUIRED_COLUMNS = ("file", "fs_hz", "rpm", "fault", *GEOMETRY_COLUMNS)
+"""Columns of a manifest; without the geometry columns a ``bearing`` column naming catalogue
+bearings (or test rigs) stands in for them."""
 MANIFEST_SEPARATORS = (",", ";", "\t")
 """Separators a manifest may use, told apart by its header line; with ";" (as spreadsheets save
 where the decimal mark is a comma) numbers may take decimal commas."""
-"""Columns of a manifest; without the geometry columns a ``bearing`` column naming catalogue
-bearings (or test rigs) stands in for them."""
 POSITIVE_COLUMNS = ("fs_hz", "rpm", "balls", "ball_diameter_mm", "pitch_diameter_mm")
 """Manifest columns that must hold a finite number > 0 (``fs_hz`` and ``rpm`` may be empty)."""
 UNKNOWN_ALLOWED = ("fs_hz", "rpm", "size_mm")
