@@ -145,10 +145,10 @@ def read_recording(path: str | Path, *, fs_hz: float | None = None, column: str 
     else:
         found = read_text_table(path, column=column, fs_given=fs_hz is not None, max_samples=max_samples,
                                 max_bytes=max_text_bytes)
-    fs, fs_notes = _resolve_fs(path, fs_hz, found.fs_hz, found.fs_origin)
+    fs, fs_notes, fs_warnings = _resolve_fs(path, fs_hz, found.fs_hz, found.fs_origin)
     return Recording(found.signal, fs, str(path), found.column, kind, (*notes, *found.notes, *fs_notes),
                      found.channels, found.stored_rpm, found.fs_origin if fs_hz is None else None,
-                     _rate_contradicted(fs_hz, found.fs_hz, found.fs_origin))
+                     fs_warnings)
 
 
 # ----------------------------------------------------------------------------- file and format
@@ -207,30 +207,25 @@ def _v4_mat_like(head: bytes) -> bool:
 
 
 def _resolve_fs(path: Path, given: float | None, from_file: float | None,
-                origin: str | None) -> tuple[float | None, list[str]]:
-    """The caller's rate, else the file's (checked), and the one note saying which was used and
-    why (the ``origin`` of the file's rate; a time channel of an array names its rate itself)."""
+                origin: str | None) -> tuple[float | None, list[str], tuple[str, ...]]:
+    """The caller's rate, else the file's (checked); the note saying which was used and why (the
+    ``origin`` of the file's rate; a time channel of an array names its rate itself); and a
+    warning when the rate given is not the one the file states: every frequency read scales with
+    the rate, so one of them is wrong (but 1000 times a time column's: a time in ms read as s)."""
+    stated = from_file is not None and math.isfinite(from_file) and from_file > 0
     if given is not None:
-        in_ms = from_file is not None and rate_from_time(origin) and _times(given, from_file, 1000.0)
-        return float(given), [f"fs {given:g} Hz as given: the file's time runs in milliseconds"] * in_ms
-    if from_file is not None and not (math.isfinite(from_file) and from_file > 0):
+        if not stated or _times(given, from_file, 1.0):
+            return float(given), [], ()         # no other rate that the file states
+        if rate_from_time(origin) and _times(given, from_file, 1000.0):
+            return float(given), [f"fs {given:g} Hz as given: the file's time runs in milliseconds"], ()
+        where = f" ({origin})" if origin else ""
+        return float(given), [], (f"fs {given:g} Hz as given, but the file says {from_file:.6g} Hz{where}: "
+                                   f"every frequency read scales by {given / from_file:.4g}; if the file's "
+                                   "rate is right, give that one",)
+    if from_file is not None and not stated:
         raise InputError(f"{path} gives a sampling rate of {from_file!r} Hz; give the right one with --fs")
     told = from_file is not None and origin is not None and origin != _TIME_CHANNEL
-    return from_file, [f"fs {from_file:.6g} Hz from {origin}"] if told else []
-
-
-def _rate_contradicted(given: float | None, from_file: float | None, origin: str | None) -> tuple[str, ...]:
-    """A warning when the rate given (Hz) is not the one the file states (Hz; read from ``origin``):
-    every frequency read scales with the rate, so one of them is wrong."""
-    if given is None or from_file is None or not (math.isfinite(from_file) and from_file > 0):
-        return ()          # nothing the file states, or nothing that is a rate
-    if _times(given, from_file, 1.0):
-        return ()
-    if rate_from_time(origin) and _times(given, from_file, 1000.0):    # a time in ms, read as s
-        return ()
-    where = f" ({origin})" if origin else ""
-    return (f"fs {given:g} Hz as given, but the file says {from_file:.6g} Hz{where}: every frequency "
-            f"read scales by {given / from_file:.4g}; if the file's rate is right, give that one",)
+    return from_file, [f"fs {from_file:.6g} Hz from {origin}"] if told else [], ()
 
 
 def _times(rate_hz: float, other_hz: float, factor: float) -> bool:
