@@ -152,11 +152,12 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
                     model: BearingDiagnosisModel, *, rpm: float | str | None,
                     source: str = "signal", baseline: np.ndarray | None = None,
                     baseline_fs_hz: float | None = None,
-                    notes: list[str] | None = None, speed_source: str = "given",
-                    speed_range_hz: tuple[float, float] | None = None,
+                    notes: list[str] | None = None, warnings: list[str] | None = None,
+                    speed_source: str = "given", speed_range_hz: tuple[float, float] | None = None,
                     follow_speed: bool = True) -> Diagnosis:
     """Diagnose one recording (1-D signal at ``fs_hz`` Hz, any unit) of ``geometry``
-    (``speed_source``: where a numeric ``rpm`` came from, for the report; ``speed_range_hz``:
+    (``notes``, ``warnings``: the caller's, reported first, e.g. what the file read says;
+    ``speed_source``: where a numeric ``rpm`` came from, for the report; ``speed_range_hz``:
     the lowest and highest speed, Hz, of a recording already order-tracked to ``rpm``, which is
     then not tracked again; ``follow_speed``: otherwise order-track it on a shaft line when its
     speed wanders, see :func:`~ballpass.diagnose.speed_source.follow_speed_changes`)."""
@@ -168,7 +169,8 @@ def diagnose_signal(signal: np.ndarray, fs_hz: float, geometry: BearingGeometry,
     window_s = float(model.metadata_["record_duration_s"])
     shortest_s = min(window_s, SHORTEST_RECORD_S)
     check_races_apart(geometry, FeatureOptions().slip_tolerance)
-    warnings = check_signal(signal, fs_hz, min_duration_s=shortest_s) + _types_unknown_warning(model)
+    warnings = [*(warnings or []), *check_signal(signal, fs_hz, min_duration_s=shortest_s),
+                *_types_unknown_warning(model)]
     _check_rate_for_any_speed(fs_hz, rpm, geometry)
     signal, spoiled = _spoiled_left_out(signal, fs_hz, rpm, shortest_s)
     speed = resolve_speed(signal, fs_hz, rpm, speed_source, speed_range_hz, geometry)

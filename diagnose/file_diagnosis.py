@@ -123,9 +123,9 @@ def diagnose_file(path: str | Path, model: BearingDiagnosisModel, *, geometry: B
                                  "that channel too") from None
             baseline = tracked_base[0].signal
     try:
-        result = diagnose_signal(signal, fs, geometry, model, rpm=rpm, source=str(path),
-                                 baseline=baseline, baseline_fs_hz=baseline_fs, notes=notes,
-                                 speed_source=source, speed_range_hz=speed_range)
+        return diagnose_signal(signal, fs, geometry, model, rpm=rpm, source=str(path),
+                               baseline=baseline, baseline_fs_hz=baseline_fs, notes=notes,
+                               warnings=file_warnings, speed_source=source, speed_range_hz=speed_range)
     except InputError as exc:   # name the file (the signal checks do not know it), and where a
         too_low = isinstance(exc, RateTooLow)   # refused rate came from
         in_ms = (f"; a time in milliseconds would give {rec.fs_hz * 1000:.6g} Hz"
@@ -138,8 +138,6 @@ def diagnose_file(path: str | Path, model: BearingDiagnosisModel, *, geometry: B
             said += (f" (the speed, {rpm:.4g} rpm, was read from the {channel.describe()}: check that it "
                      "is the shaft's)")
         raise type(exc)(f"{path}: {exc}{said}") from None
-    result.warnings = [*file_warnings, *result.warnings]
-    return result
 
 
 def _read_rated(path: Path, fs_hz: float | None, column: str | int | None, option: str,
