@@ -156,6 +156,11 @@ def _centred(signal: np.ndarray) -> np.ndarray:
     return x - np.median(x)
 
 
+def _gate_samples(fs_hz: float) -> int:
+    """Samples in :data:`GATE_S` at ``fs_hz`` (Hz), at least one."""
+    return max(1, round(GATE_S * fs_hz))
+
+
 def _stretches(x: np.ndarray, half: int) -> np.ndarray:
     """``x`` cut into consecutive stretches of ``half`` samples (the :data:`GATE_S` ones), shape
     ``(len(x) // half, half)``; the samples after the last whole one are left out."""
@@ -168,7 +173,7 @@ def _through_ring_down(gate: np.ndarray, x: np.ndarray, fs_hz: float) -> np.ndar
     centred signal ``x`` (at ``fs_hz``, Hz) whose rms stays :data:`RING_RMS_FACTOR` times over
     the median stretch's, for at most :data:`MAX_RING_S`: a knock rings on after its samples fall
     under :data:`SPIKE_SIGMA`. Unchanged where the median stretch is silent (nothing to stand over)."""
-    half = max(1, round(GATE_S * fs_hz))
+    half = _gate_samples(fs_hz)
     n_stretches = x.size // half
     if n_stretches == 0:
         return gate
@@ -196,7 +201,7 @@ def _gated(x: np.ndarray, fs_hz: float, *, peak_margin: float) -> Spikes | None:
     sigma = 1.4826 * float(np.median(np.abs(x))) or 1.2533 * float(np.mean(np.abs(x)))
     if not sigma > 0:
         return None
-    half = max(1, round(GATE_S * fs_hz))
+    half = _gate_samples(fs_hz)
     threshold = SPIKE_SIGMA * sigma
     if peak_margin and x.size >= half:
         peaks = np.abs(_stretches(x, half)).max(axis=1)
